@@ -1,0 +1,18 @@
+"""Problem families and the registry of the paper's presets."""
+
+from .base import PaperRecord, Problem, Term
+from .brachistochrone import (
+    Brachistochrone,
+    Cycloid,
+    PiecewiseLinearBrachistochrone,
+    PolynomialBrachistochrone,
+    coefficient_family,
+    lagrange_family,
+)
+from .registry import PRESETS, Preset, get_problem, list_presets, register
+
+__all__ = [
+    "PaperRecord", "Problem", "Term", "Brachistochrone", "Cycloid",
+    "PiecewiseLinearBrachistochrone", "PolynomialBrachistochrone", "coefficient_family",
+    "lagrange_family", "PRESETS", "Preset", "get_problem", "list_presets", "register",
+]

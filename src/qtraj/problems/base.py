@@ -1,0 +1,129 @@
+"""The problem interface every search method works against.
+
+A :class:`Problem` couples physics (a functional, boundary conditions, constraints,
+and the continuous reference optimum where one is known) with a discretization,
+a :class:`~qtraj.space.SearchSpace`. Search methods only ever see
+
+* ``problem.space``: the N states;
+* ``problem.cost(index)`` / ``problem.cost_values(values)``: the batch cost, to be
+  minimized, ``+inf`` where infeasible;
+* ``problem.cost_range(start, stop)``: the cost of consecutive states (the
+  exhaustive search's hot path; problems override it with compiled code);
+* ``problem.accurate_cost(values)``: a careful re-evaluation of one state, used to
+  rank the finalists and to report the result;
+* ``problem.objective(cost)``: the physical objective (time, area, final mass);
+* ``problem.with_space(space)``: the same physics on another grid (hybrid methods);
+* ``problem.separable_terms()``: the cost as a sum of local terms, or ``None``.
+"""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..space import SearchSpace
+
+
+@dataclass(frozen=True)
+class PaperRecord:
+    """What the paper reports for a preset, kept beside qtraj's own numbers."""
+
+    example: str
+    size: str | int | None = None  # the paper's count of states, as printed
+    objective: float | None = None  # the paper's optimum (time, area, mass)
+    error_percent: float | None = None
+    x: tuple[float, ...] | None = None  # the paper's optimal free-variable values
+    rmse: float | None = None
+    extra: dict = field(default_factory=dict)
+    notes: str = ""
+
+
+@dataclass(frozen=True)
+class Term:
+    """One local term of a separable cost: ``table[d_i]`` or ``table[d_i, d_j]``.
+
+    ``variables`` holds one or two variable positions (``i < j``); ``table`` has shape
+    ``(L_i,)`` or ``(L_i, L_j)`` and may contain ``+inf`` (infeasible combinations).
+    """
+
+    variables: tuple[int, ...]
+    table: np.ndarray
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.table, dtype=float)
+        if len(self.variables) not in (1, 2) or t.ndim != len(self.variables):
+            raise ValueError("Term: one or two variables, and a table of matching rank")
+        t.setflags(write=False)
+        object.__setattr__(self, "table", t)
+        object.__setattr__(self, "variables", tuple(int(v) for v in self.variables))
+
+
+class Problem(abc.ABC):
+    """A discretized trajectory / calculus-of-variations problem (cost minimized)."""
+
+    #: name of the physical objective ("time", "area", "final mass")
+    objective_name: str = "cost"
+    #: True when the physical objective is maximized (cost = -objective)
+    maximize: bool = False
+    #: a rough states-per-second figure for exhaustive search, for up-front refusals
+    exhaustive_rate: float = 2e6
+    #: True when ``cost_range`` already uses all cores (compiled kernels)
+    parallel_inside: bool = False
+
+    def __init__(self, name: str, space: SearchSpace, paper: PaperRecord | None = None):
+        if not isinstance(space, SearchSpace):
+            raise TypeError(f"space: expected SearchSpace, got {type(space).__name__}")
+        self.name = str(name)
+        self.space = space
+        self.paper = paper
+        #: method defaults recorded by a preset (e.g. the hybrid refinement windows)
+        self.defaults: dict[str, Any] = {}
+
+    # ---------------------------------------------------------------- the cost
+    @abc.abstractmethod
+    def cost_values(self, values: np.ndarray) -> np.ndarray:
+        """Batch cost of states given by their variable values, shape ``(n, D)`` -> ``(n,)``."""
+
+    def cost(self, index: Any) -> np.ndarray:
+        """Batch cost of states given by their indices."""
+        idx = np.atleast_1d(np.asarray(index, dtype=object if not self.space.small else None))
+        return self.cost_values(self.space.to_values(idx))
+
+    def cost_range(self, start: int, stop: int) -> np.ndarray:
+        """Cost of the consecutive states ``start .. stop-1`` (override for speed)."""
+        return self.cost_values(self.space.values_of_digits(self.space.digits_range(start, stop)))
+
+    def accurate_cost(self, values: Any) -> float:
+        """Careful cost of one state (default: the batch cost)."""
+        v = np.asarray(values, dtype=float).reshape(1, -1)
+        return float(self.cost_values(v)[0])
+
+    def objective(self, cost: Any) -> Any:
+        """Physical objective from the cost (``-cost`` for maximization problems)."""
+        return -np.asarray(cost) if self.maximize else np.asarray(cost)
+
+    def cost_from_objective(self, objective: Any) -> Any:
+        return -np.asarray(objective) if self.maximize else np.asarray(objective)
+
+    # ------------------------------------------------------------- structure
+    @abc.abstractmethod
+    def with_space(self, space: SearchSpace, name: str | None = None) -> Problem:
+        """The same physics on another grid of the same variables."""
+
+    def separable_terms(self) -> tuple[float, list[Term]] | None:
+        """``(constant, terms)`` with ``cost = constant + sum(terms)``, or None if not separable."""
+        return None
+
+    def describe(self, values: Any) -> dict[str, Any]:
+        """Problem-specific facts about a state (coefficients, errors against the reference)."""
+        return {}
+
+    def reference(self) -> dict[str, Any]:
+        """The continuous optimum where one is known (``{"objective": ..., ...}``)."""
+        return {}
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r}, N={self.space.size:,})"
