@@ -173,11 +173,19 @@ def exhaustive(
     wall = time.perf_counter() - t0
     if bar is not None:
         bar.close()
+    srt = np.sort(best_c)
+    margin = 2.0 * problem.batch_rtol * abs(srt[0]) if np.isfinite(srt[0]) else 0.0
+    covered = best_c.size >= N or not np.isfinite(srt[0]) or srt[-1] > srt[0] + margin
     res = _finalize(
         problem, "exhaustive", best_i, best_c, nfev=N, seed=None, wall=wall,
-        history=[{"stage": "exhaustive", "N": N}], info={"states_per_s": N / wall if wall > 0 else math.inf},
+        history=[{"stage": "exhaustive", "N": N}],
+        info={"states_per_s": N / wall if wall > 0 else math.inf, "finalists_cover_margin": bool(covered)},
         finalists=K,
     )
+    if not covered:
+        res = res.replace(message=(
+            f"more than {K} states lie within the batch cost's error margin ({margin:.2e}) of the best; "
+            "raise finalists= to re-evaluate them all"))
     return res
 
 

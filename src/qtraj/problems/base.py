@@ -70,6 +70,10 @@ class Problem(abc.ABC):
     maximize: bool = False
     #: a rough states-per-second figure for exhaustive search, for up-front refusals
     exhaustive_rate: float = 2e6
+    #: relative error bound of the batch cost against ``accurate_cost`` for near-optimal
+    #: states (0 when the batch cost is exact); exhaustive search checks that its
+    #: finalists cover every state within this margin of the best
+    batch_rtol: float = 0.0
     #: True when ``cost_range`` already uses all cores (compiled kernels)
     parallel_inside: bool = False
 

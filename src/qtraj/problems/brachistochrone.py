@@ -349,14 +349,20 @@ class _BrachistochroneBase(Problem):
 class PolynomialBrachistochrone(_BrachistochroneBase):
     """Brachistochrone over a linear family of polynomial paths.
 
-    The batch cost is Gauss-Legendre with ``quad_points`` nodes in ``s`` (``x = x0 + s^2``);
-    for smooth feasible paths it agrees with the accurate quadrature to about 1e-12
-    (tested); the finalists of every search are re-evaluated with
-    :meth:`accurate_cost` (root-finding feasibility check plus adaptive quadrature).
+    The batch cost is Gauss-Legendre with ``quad_points`` nodes in ``s`` (``x = x0 + s^2``).
+    For near-optimal paths (within 1 % of the optimum) it agrees with the accurate
+    quadrature to better than 1e-9 at 32 nodes (tested); wiggly paths far from the
+    optimum can be off by 1e-5 and more, which never matters for the ranking at the top.
+    The finalists of every search are re-evaluated with :meth:`accurate_cost` (a
+    root-finding feasibility check plus adaptive quadrature), and exhaustive search
+    checks that its finalists include every state within ``batch_rtol`` of the best.
     """
 
     exhaustive_rate = 8e6
     parallel_inside = True
+    # measured: <= 3e-10 relative for states within 1 % of the optimum at 32 nodes
+    # (tests/test_brachistochrone.py); 1e-8 leaves a wide margin
+    batch_rtol = 1e-8
 
     def __init__(
         self,
@@ -365,7 +371,7 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
         family: PathFamily,
         physics: Brachistochrone | None = None,
         paper: PaperRecord | None = None,
-        quad_points: int = 24,
+        quad_points: int = 32,
     ):
         physics = physics or Brachistochrone()
         super().__init__(name, space, physics, paper)

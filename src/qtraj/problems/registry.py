@@ -114,7 +114,7 @@ def _interior_nodes(nodes: Any, default: Sequence[float], ph: Brachistochrone) -
 
 
 def _lagrange_preset(name: str, default_interior: Sequence[float], default_levels: int, lo: float, hi: float, paper: PaperRecord | None, defaults: dict | None = None):
-    def build(levels=None, nodes=None, g=None, start=None, end=None, quad_points=24) -> Problem:
+    def build(levels=None, nodes=None, g=None, start=None, end=None, quad_points=32) -> Problem:
         ph = _physics(g, start, end)
         scale = (ph.end[0] - ph.start[0]) / math.pi  # presets are written for the span [0, pi]
         interior = [ph.start[0] + scale * x for x in default_interior] if nodes is None else _interior_nodes(nodes, default_interior, ph)
@@ -133,7 +133,7 @@ def _lagrange_preset(name: str, default_interior: Sequence[float], default_level
 
 
 def _coefficient_preset(name: str, default_degree: int, default_levels: Sequence[int], paper: PaperRecord | None):
-    def build(levels=None, degree=None, g=None, start=None, end=None, quad_points=24) -> Problem:
+    def build(levels=None, degree=None, g=None, start=None, end=None, quad_points=32) -> Problem:
         ph = _physics(g, start, end)
         deg = default_degree if degree is None else int(degree)
         if deg < 2:
@@ -224,7 +224,7 @@ register(Preset("paper-D3", "Remark after Example D: degree-3 coefficient space,
                 _coefficient_preset("paper-D3", 3, [40, 40], _PAPER_D3), ("levels", "degree", "g", "start", "end", "quad_points"), _PAPER_D3))
 
 
-def _build_f(levels=None, g=None, quad_points=24) -> Problem:
+def _build_f(levels=None, g=None, quad_points=32) -> Problem:
     ph = _physics(g)
     fam = lagrange_family([k * ph.span / 5 for k in range(6)], ph.start, ph.end)
     pristine = levels is None and g is None

@@ -1,0 +1,190 @@
+"""The ``qtraj`` command.
+
+    qtraj list [--json]
+    qtraj solve PRESET --method exhaustive|random|hybrid|dp|durr-hoyer|quantum-random|quantum-hybrid
+                [--levels L] [--nodes n] [--samples n] [--seed s] [--backend aer|ideal] [--json]
+
+Errors in the arguments exit with status 2 and a one-line message on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, not usage + message
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def _int_or_list(text: str) -> int | list[int]:
+    try:
+        parts = [int(p) for p in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer or comma-separated integers, got {text!r}") from None
+    return parts[0] if len(parts) == 1 else parts
+
+
+def _nodes(text: str) -> int | list[float]:
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return [float(p) for p in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a node count or comma-separated abscissae, got {text!r}") from None
+
+
+def _overrides(args: argparse.Namespace) -> dict[str, Any]:
+    out = {}
+    for key in ("levels", "nodes", "degree"):
+        v = getattr(args, key, None)
+        if v is not None:
+            out[key] = v
+    return out
+
+
+def _fmt(v: float) -> str:
+    return f"{v:.12g}" if math.isfinite(v) else str(v)
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    from .problems.registry import list_presets
+
+    rows = []
+    for p in list_presets():
+        prob = p()
+        rep = p.paper
+        rows.append({
+            "name": p.name,
+            "N": prob.space.size,
+            "levels": list(prob.space.levels),
+            "objective": prob.objective_name,
+            "paper_example": rep.example if rep else None,
+            "paper_size": rep.size if rep else None,
+            "paper_objective": rep.objective if rep else None,
+            "description": p.description,
+            "overrides": list(p.overrides),
+        })
+    if args.json:
+        print(json.dumps(rows))
+        return 0
+    print(f"{'preset':<18} {'N':>26}  {'paper reports':<34} description")
+    for r in rows:
+        n = r["N"]
+        ns = f"{n:,}" if n < 10**15 else f"{n:.3e}"
+        rep = "" if r["paper_example"] is None else f"Ex. {r['paper_example']}: {r['objective']} {r['paper_objective']}"
+        print(f"{r['name']:<18} {ns:>26}  {rep:<34} {r['description']}")
+    return 0
+
+
+def _solve_kwargs(args: argparse.Namespace, method: str) -> dict[str, Any]:
+    kw: dict[str, Any] = {}
+    if args.samples is not None:
+        if method not in ("random", "hybrid", "quantum-random", "quantum-hybrid"):
+            raise ValueError(f"--samples applies to random and hybrid methods, not {method!r}")
+        kw["n_samples"] = args.samples
+    if args.seed is not None:
+        if method in ("exhaustive", "dp"):
+            raise ValueError(f"--seed applies to stochastic methods, not {method!r}")
+        kw["rng"] = args.seed
+    if method in ("exhaustive", "hybrid"):
+        kw["progress"] = None if args.progress is None else args.progress
+    if method == "exhaustive" and args.top_k is not None:
+        kw["top_k"] = args.top_k
+    if getattr(args, "backend", None) is not None:
+        if method not in ("durr-hoyer", "quantum-random", "quantum-hybrid"):
+            raise ValueError(f"--backend applies to quantum methods, not {method!r}")
+        kw["backend"] = args.backend
+    return kw
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    from .problems.registry import get_problem
+    from .solve import METHODS, solve
+
+    if args.method not in METHODS:
+        raise ValueError(f"--method: unknown {args.method!r}; choose from {', '.join(METHODS)}")
+    problem = get_problem(args.preset, **_overrides(args))
+    res = solve(problem, args.method, **_solve_kwargs(args, args.method))
+    if args.json:
+        out = res.to_dict()
+        out["backend"] = res.info.get("backend")
+        out["N"] = problem.space.size
+        ref = problem.reference()
+        if ref:
+            out["reference_objective"] = ref.get("objective")
+        print(json.dumps(out))
+        return 0
+    ref = problem.reference()
+    desc = problem.describe(res.x) if math.isfinite(res.fun) else {}
+    print(f"{problem.name}: {args.method} search over N = {problem.space.size:,} states")
+    print(f"  best state     {', '.join(f'{n}={v:.6g}' for n, v in zip(problem.space.names, res.x, strict=True))}")
+    print(f"  {problem.objective_name:<14} {_fmt(res.objective)}")
+    if ref:
+        err = 100.0 * (res.objective - ref["objective"]) / ref["objective"]
+        print(f"  reference      {_fmt(ref['objective'])} ({ref.get('name', 'continuous optimum')}); error {err:+.4f} %")
+    for key in ("rmse_vs_cycloid", "coefficients"):
+        if key in desc:
+            val = desc[key]
+            print(f"  {key:<14} {', '.join(f'{c:.6g}' for c in val) if isinstance(val, list) else f'{val:.6g}'}")
+    rep = problem.paper
+    if rep is not None and rep.objective is not None:
+        print(f"  paper reports  {_fmt(rep.objective)} (Example {rep.example}" + (f", x = {rep.x})" if rep.x else ")"))
+    print(f"  cost evals     {res.nfev:,}" + (f"; oracle calls {res.oracle_calls:,}" if res.oracle_calls else ""))
+    print(f"  search time    {res.wall_time_s:.3f} s")
+    if res.message:
+        print(f"  note           {res.message}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="qtraj", description="Global trajectory optimization by discrete search, classical and quantum.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    pl = sub.add_parser("list", help="presets with N and what the paper reports")
+    pl.add_argument("--json", action="store_true")
+    pl.set_defaults(func=cmd_list)
+
+    ps = sub.add_parser("solve", help="search a preset with one method")
+    ps.add_argument("preset")
+    ps.add_argument("--method", default="exhaustive")
+    ps.add_argument("--levels", type=_int_or_list, help="values per free variable (one int, or one per variable)")
+    ps.add_argument("--nodes", type=_nodes, help="free nodes: a count, or comma-separated abscissae")
+    ps.add_argument("--degree", type=int, help="polynomial degree (coefficient-space presets)")
+    ps.add_argument("--samples", type=int, help="random states drawn (random / hybrid methods)")
+    ps.add_argument("--seed", type=int, help="random seed")
+    ps.add_argument("--top-k", type=int, dest="top_k")
+    ps.add_argument("--backend", choices=["aer", "ideal"], help="quantum backend")
+    g = ps.add_mutually_exclusive_group()
+    g.add_argument("--progress", dest="progress", action="store_true", default=None)
+    g.add_argument("--no-progress", dest="progress", action="store_false")
+    ps.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    ps.set_defaults(func=cmd_solve)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (ValueError, TypeError, KeyError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"qtraj: error: {msg}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("qtraj: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
