@@ -1,10 +1,13 @@
 """Compiled inner loops (numba) for exhaustive enumeration.
 
-These kernels walk consecutive state indices like an odometer: the path's values at
+The kernels walk consecutive state indices like an odometer. The path's values at
 the quadrature nodes are kept as partial sums over the digits of the slower
-variables, so moving to the next state costs one vector add of length Q (plus the
-integrand), not D of them. That, and fusing the integrand into the same loop
-without (chunk x Q) temporaries, is why this is compiled code and not numpy.
+variables (``P[k] = c + sum_{j >= k} T[j, d_j]``), so the innermost variable's
+``L_0`` states each cost one vector add of length Q plus the integrand, written as a
+flat loop the compiler vectorizes. Fusing the integrand into that loop, with no
+(chunk x Q) temporaries, is why this is compiled code and not numpy: about 3x
+faster than a straightforward per-state odometer and >200x scipy.optimize.brute
+(benchmarks/bench_exhaustive.py).
 """
 
 from __future__ import annotations
@@ -14,11 +17,24 @@ import math
 import numpy as np
 from numba import njit, prange
 
-_FAST = {"reassoc", "contract"}
+_FAST = {"reassoc", "contract", "arcp", "nsz"}
+
+
+@njit(cache=True)
+def _keep(cost, idx, bc, bi):  # pragma: no cover - compiled
+    """Insert (cost, idx) into the K-smallest buffer (bc, bi) if it beats its worst entry."""
+    K = bc.shape[0]
+    worst = 0
+    for t in range(1, K):
+        if bc[t] > bc[worst]:
+            worst = t
+    if cost < bc[worst]:
+        bc[worst] = cost
+        bi[worst] = idx
 
 
 @njit(cache=True, fastmath=_FAST)
-def _linear_path_block(i0, n, levels, TQ, TD, cQ, cD, w, out, off):  # pragma: no cover - compiled
+def _linear_path_block(i0, n, levels, TQ, TD, cQ, cD, w, out, off, bc, bi):  # pragma: no cover - compiled
     D = levels.shape[0]
     Q = w.shape[0]
     d = np.empty(D, np.int64)
@@ -30,37 +46,51 @@ def _linear_path_block(i0, n, levels, TQ, TD, cQ, cD, w, out, off):  # pragma: n
     PD = np.empty((D + 1, Q))
     PQ[D, :] = cQ
     PD[D, :] = cD
-    for k in range(D - 1, -1, -1):
-        for q in range(Q + 1):
-            PQ[k, q] = PQ[k + 1, q] + TQ[k, d[k], q]
-        for q in range(Q):
-            PD[k, q] = PD[k + 1, q] + TD[k, d[k], q]
-    for i in range(n):
-        qmin = np.inf
-        for q in range(Q + 1):
-            qmin = min(qmin, PQ[0, q])
-        if qmin <= 0.0:
-            out[off + i] = np.inf
-        else:
-            acc = 0.0
+    for k in range(D - 1, 0, -1):
+        PQ[k] = PQ[k + 1] + TQ[k, d[k]]
+        PD[k] = PD[k + 1] + TD[k, d[k]]
+    if D == 1:
+        PQ[1] = cQ
+        PD[1] = cD
+    i = 0
+    L0 = levels[0]
+    thresh = bc.max() if bc.shape[0] > 0 else np.inf
+    while i < n:
+        base_q = PQ[1]
+        base_d = PD[1]
+        j0 = d[0]
+        m = min(L0 - j0, n - i)
+        for j in range(j0, j0 + m):
+            tq = TQ[0, j]
+            td = TD[0, j]
+            qmin = base_q[Q] + tq[Q]  # column Q: the quotient at the start, -y'(x0)
             for q in range(Q):
-                yp = PD[0, q]
-                acc += w[q] * math.sqrt((1.0 + yp * yp) / PQ[0, q])
-            out[off + i] = acc
-        if i == n - 1:
+                qmin = min(qmin, base_q[q] + tq[q])
+            acc = np.inf
+            if qmin > 0.0:
+                acc = 0.0
+                for q in range(Q):
+                    yp = base_d[q] + td[q]
+                    acc += w[q] * math.sqrt((1.0 + yp * yp) / (base_q[q] + tq[q]))
+            if out.shape[0] > 0:
+                out[off + i] = acc
+            elif acc < thresh:
+                _keep(acc, i0 + i, bc, bi)
+                thresh = bc.max()
+            i += 1
+        if i >= n:
             break
-        k = 0
+        d[0] = 0
+        k = 1
         while k < D:
             d[k] += 1
             if d[k] < levels[k]:
                 break
             d[k] = 0
             k += 1
-        for j in range(k, -1, -1):
-            for q in range(Q + 1):
-                PQ[j, q] = PQ[j + 1, q] + TQ[j, d[j], q]
-            for q in range(Q):
-                PD[j, q] = PD[j + 1, q] + TD[j, d[j], q]
+        for jj in range(min(k, D - 1), 0, -1):
+            PQ[jj] = PQ[jj + 1] + TQ[jj, d[jj]]
+            PD[jj] = PD[jj + 1] + TD[jj, d[jj]]
 
 
 @njit(cache=True, parallel=True)
@@ -74,8 +104,31 @@ def linear_path_costs(start, n, levels, TQ, TD, cQ, cD, w, out):  # pragma: no c
     """
     nblk = max(1, min(n // 4096, 256))
     size = (n + nblk - 1) // nblk
+    no_c = np.empty(0)
+    no_i = np.empty(0, np.int64)
     for b in prange(nblk):
         lo = b * size
         hi = min(n, lo + size)
         if hi > lo:
-            _linear_path_block(start + lo, hi - lo, levels, TQ, TD, cQ, cD, w, out, lo)
+            _linear_path_block(start + lo, hi - lo, levels, TQ, TD, cQ, cD, w, out, lo, no_c, no_i)
+
+
+@njit(cache=True, parallel=True)
+def linear_path_topk(start, n, levels, TQ, TD, cQ, cD, w, k):  # pragma: no cover - compiled
+    """The ``k`` smallest costs (and their indices) among states ``start .. start+n-1``.
+
+    Same cost as :func:`linear_path_costs`; each parallel block keeps its own k-smallest
+    buffer, so nothing of size n is allocated. Returns ``(costs, indices)`` of length
+    ``nblk * k`` (unsorted, padded with +inf / -1).
+    """
+    nblk = max(1, min(n // 4096, 256))
+    size = (n + nblk - 1) // nblk
+    bc = np.full((nblk, k), np.inf)
+    bi = np.full((nblk, k), -1, np.int64)
+    no_out = np.empty(0)
+    for b in prange(nblk):
+        lo = b * size
+        hi = min(n, lo + size)
+        if hi > lo:
+            _linear_path_block(start + lo, hi - lo, levels, TQ, TD, cQ, cD, w, no_out, lo, bc[b], bi[b])
+    return bc.reshape(-1), bi.reshape(-1)

@@ -105,7 +105,7 @@ def exhaustive(
     problem: Problem,
     *,
     top_k: int = 1,
-    chunk_size: int = 1 << 20,
+    chunk_size: int = 1 << 22,
     progress: bool | None = None,
     max_seconds: float = 1800.0,
     finalists: int = 16,
@@ -133,16 +133,14 @@ def exhaustive(
             "use method 'hybrid' or 'random', a coarser grid (levels=...), or raise max_seconds"
         )
     K = max(top_k, finalists)
-    problem.cost_range(0, min(N, 2))  # compile / warm up outside the timed search
+    problem.range_topk(0, min(N, 2), K)  # compile / warm up outside the timed search
     best_c = np.empty(0)
     best_i = np.empty(0, dtype=np.int64)
 
-    def merge(start: int, costs: np.ndarray) -> None:
+    def merge(found: tuple[np.ndarray, np.ndarray]) -> None:
         nonlocal best_c, best_i
-        k = min(K, costs.size)
-        part = np.argpartition(costs, k - 1)[:k] if k < costs.size else np.arange(costs.size)
-        c = np.concatenate([best_c, costs[part]])
-        i = np.concatenate([best_i, part.astype(np.int64) + start])
+        c = np.concatenate([best_c, found[1]])
+        i = np.concatenate([best_i, found[0]])
         if c.size > K:
             keep = np.argpartition(c, K - 1)[:K]
             c, i = c[keep], i[keep]
@@ -158,7 +156,7 @@ def exhaustive(
     workers = 1 if problem.parallel_inside else (os.cpu_count() or 1)
     if workers == 1:
         for a, b in chunks:
-            merge(a, problem.cost_range(a, b))
+            merge(problem.range_topk(a, b, K))
             if bar is not None:
                 bar.update(b - a)
     else:
@@ -166,8 +164,8 @@ def exhaustive(
             window = 2 * workers
             for w0 in range(0, len(chunks), window):
                 part = chunks[w0 : w0 + window]
-                for (a, b), costs in zip(part, ex.map(lambda ab: problem.cost_range(*ab), part), strict=True):
-                    merge(a, costs)
+                for (a, b), found in zip(part, ex.map(lambda ab: problem.range_topk(*ab, K), part), strict=True):
+                    merge(found)
                     if bar is not None:
                         bar.update(b - a)
     wall = time.perf_counter() - t0

@@ -100,6 +100,17 @@ class Problem(abc.ABC):
         """Cost of the consecutive states ``start .. stop-1`` (override for speed)."""
         return self.cost_values(self.space.values_of_digits(self.space.digits_range(start, stop)))
 
+    def range_topk(self, start: int, stop: int, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """The ``k`` cheapest states among ``start .. stop-1``: ``(indices, costs)``.
+
+        Default: :meth:`cost_range` and a partial sort; compiled problems keep the k best
+        inside the kernel and never allocate the ``stop - start`` costs.
+        """
+        costs = self.cost_range(start, stop)
+        k = min(k, costs.size)
+        part = np.argpartition(costs, k - 1)[:k] if k < costs.size else np.arange(costs.size)
+        return part.astype(np.int64) + start, costs[part]
+
     def accurate_cost(self, values: Any) -> float:
         """Careful cost of one state (default: the batch cost)."""
         v = np.asarray(values, dtype=float).reshape(1, -1)

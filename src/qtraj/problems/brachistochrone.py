@@ -443,6 +443,16 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
         linear_path_costs(int(start), int(stop - start), levels, TQ, TD, self._cQ, self._cD, self._wq, out)
         return out
 
+    def range_topk(self, start: int, stop: int, k: int) -> tuple[np.ndarray, np.ndarray]:
+        if not self.space.small:
+            return super().range_topk(start, stop, k)
+        from .._kernels import linear_path_topk
+
+        levels, TQ, TD = self._kernel_tables()
+        c, i = linear_path_topk(int(start), int(stop - start), levels, TQ, TD, self._cQ, self._cD, self._wq, int(k))
+        keep = i >= 0
+        return i[keep], c[keep]
+
     def accurate_cost(self, values: Any) -> float:
         return self.physics.time_of_polynomial(self.path(values))
 
