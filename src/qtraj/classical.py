@@ -215,13 +215,17 @@ def random_search(problem: Problem, n_samples: int | None = None, rng: Any = Non
 
 
 # ---------------------------------------------------------------- Method III
-def _default_refinement(problem: Problem) -> tuple[np.ndarray, np.ndarray]:
+def _default_refinement(problem: Problem, budget: int = 10**6) -> tuple[np.ndarray, np.ndarray]:
+    """``m`` levels per variable with ``m**D <= budget`` (2..20): a window of two grid
+    spacings either side (one when ``m < 5``) cut into ``m`` equal steps."""
+    D = problem.space.ndim
+    m = int(max(2, min(20, math.floor(budget ** (1.0 / D) + 1e-9))))
     spacing = []
     for v in problem.space.values:
         s = np.sort(v)
         spacing.append(float(np.median(np.diff(s))) if s.size > 1 else 1.0)
-    spacing = np.array(spacing)
-    return 2.0 * spacing, spacing / 5.0
+    radius = np.array(spacing) * (2.0 if m >= 5 else 1.0)
+    return radius, 2.0 * radius / m
 
 
 def hybrid(
@@ -233,18 +237,21 @@ def hybrid(
     *,
     progress: bool | None = None,
     max_seconds: float = 1800.0,
+    refine_budget: int = 10**6,
 ) -> SearchResult:
     """Method III: random search, then exhaustive search of a refined grid around its best.
 
     The refined grid is :meth:`SearchSpace.refine` with ``radius`` and ``step`` (per
     variable). Defaults: the preset's (on ``paper-A`` the paper's Example F procedure:
     5000 samples, ``radius = 0.1``, ``step = (0.05, 0.05, 0.01, 0.01)``), otherwise
-    ``radius`` = two grid spacings and ``step`` = a fifth of a spacing.
+    at most ``refine_budget`` refined states: ``m = min(20, floor(budget**(1/D)))`` levels
+    per variable over a window of two grid spacings either side (one spacing when ``m < 5``);
+    for four variables that is 20 levels, a fifth of a spacing apart.
     """
     d = problem.defaults.get("hybrid", {})
     if n_samples is None:
         n_samples = int(d.get("samples", min(5000, problem.space.size)))
-    dr, ds = _default_refinement(problem)
+    dr, ds = _default_refinement(problem, check_positive_int("refine_budget", refine_budget))
     radius = np.broadcast_to(np.asarray(d.get("radius", dr) if radius is None else radius, dtype=float), (problem.space.ndim,))
     step = np.broadcast_to(np.asarray(d.get("step", ds) if step is None else step, dtype=float), (problem.space.ndim,))
     seed = seed_of(rng)

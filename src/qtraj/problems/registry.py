@@ -132,7 +132,7 @@ def _lagrange_preset(name: str, default_interior: Sequence[float], default_level
     return build
 
 
-def _coefficient_preset(name: str, default_degree: int, default_levels: Sequence[int], paper: PaperRecord | None):
+def _coefficient_preset(name: str, default_degree: int, default_levels: Sequence[int], paper: PaperRecord | None, half_open: bool = False):
     def build(levels=None, degree=None, g=None, start=None, end=None, quad_points=32) -> Problem:
         ph = _physics(g, start, end)
         deg = default_degree if degree is None else int(degree)
@@ -142,7 +142,12 @@ def _coefficient_preset(name: str, default_degree: int, default_levels: Sequence
         dflt = list(default_levels) if deg == default_degree else [81] * D
         L = _levels_list(levels, D, dflt)
         B = chebyshev_coefficient_bounds(deg)[2:]
-        space = SearchSpace.uniform(-B, B, L, names=[f"b{j}" for j in range(2, deg + 1)])
+        names = [f"b{j}" for j in range(2, deg + 1)]
+        if half_open and levels is None and deg == default_degree:
+            # [-B, B) in L equal steps, the way the paper writes its other grids (Example F)
+            space = SearchSpace([np.round(-b + 2 * b * np.arange(n) / n, 12) for b, n in zip(B, L, strict=True)], names)
+        else:
+            space = SearchSpace.uniform(-B, B, L, names=names)
         fam = coefficient_family(deg, ph.start, ph.end, bound=2.0)
         pristine = levels is None and degree is None and g is None and start is None and end is None
         return PolynomialBrachistochrone(name, space, fam, ph, paper if pristine else None, quad_points=quad_points)
@@ -202,7 +207,9 @@ _PAPER_C = PaperRecord("C", "201^12", 1.00436810144, 0.08, (1.78, 1.39, 1.07, 0.
 _PAPER_D = PaperRecord("D", 85562001, 1.01067460259, 0.7, None, None,
                        {"coefficients": [2, -3.1831, 2.7559, -1.4449, 0.3942, -0.0418]},
                        notes="coefficients printed to 4 decimals; a1 follows from y(pi) = 0 (relation 6.8)")
-_PAPER_D3 = PaperRecord("D (remark, cubic)", 1600, None, 1.4, None, None, {}, notes="degree-3 variant; the grid is not printed (qtraj: 40 x 40)")
+_PAPER_D3 = PaperRecord("D (remark, cubic)", 1600, None, 1.4, None, None, {},
+                        notes="degree-3 variant; the grid is not printed. qtraj reads 1600 = 40 x 40 as the half-open "
+                              "grids b2 in {-2, -1.9, .., 1.9}, b3 in {-4, -3.8, .., 3.8}, which gives 1.36 % (paper: 1.4 %)")
 _PAPER_F = PaperRecord("F", "3249 (text) / 6400 (grid as printed)", 1.00852712176, 0.5, (0.90, 0.50, 0.21, 0.04), None,
                        {"coefficients": _PAPER_A.extra["example_F_hybrid"]["coefficients"]})
 
@@ -220,8 +227,8 @@ register(Preset("paper-C", "Example C: 14 nodes, 201 heights in [0, 2] per free 
                                  {"random": {"samples": 5000}}), _LAG_OVR, _PAPER_C))
 register(Preset("paper-D", "Example D: degree-5 coefficient space, b2,b4 in [-8,8] (81), b3 in [-20,20] (81), b5 in [-16,16] (161)",
                 _coefficient_preset("paper-D", 5, [81, 81, 81, 161], _PAPER_D), ("levels", "degree", "g", "start", "end", "quad_points"), _PAPER_D))
-register(Preset("paper-D3", "Remark after Example D: degree-3 coefficient space, 40 x 40 = 1600 states",
-                _coefficient_preset("paper-D3", 3, [40, 40], _PAPER_D3), ("levels", "degree", "g", "start", "end", "quad_points"), _PAPER_D3))
+register(Preset("paper-D3", "Remark after Example D: degree-3 coefficient space, b2 in [-2,2), b3 in [-4,4), 40 x 40 = 1600 states",
+                _coefficient_preset("paper-D3", 3, [40, 40], _PAPER_D3, half_open=True), ("levels", "degree", "g", "start", "end", "quad_points"), _PAPER_D3))
 
 
 def _build_f(levels=None, g=None, quad_points=32) -> Problem:
