@@ -25,6 +25,17 @@ from .problems import (
     lagrange_family,
     list_presets,
 )
+from . import circuits
+from .circuits import (
+    diffusion,
+    grover_iterate,
+    problem_cost,
+    resources,
+    search_circuit,
+    state_preparation,
+    threshold_oracle,
+)
+from .durr_hoyer import durr_hoyer, quantum_hybrid, quantum_random
 from .results import SearchResult
 from .solve import METHODS, solve
 from .space import SearchSpace
@@ -36,5 +47,7 @@ __all__ = [
     "Brachistochrone", "Cycloid", "PolynomialBrachistochrone", "PiecewiseLinearBrachistochrone",
     "lagrange_family", "coefficient_family", "get_problem", "list_presets", "PRESETS",
     "exhaustive", "random_search", "hybrid", "dynamic_programming", "ExhaustiveTooLarge",
-    "solve", "METHODS", "__version__",
+    "solve", "METHODS", "__version__", "circuits", "state_preparation", "threshold_oracle",
+    "diffusion", "grover_iterate", "search_circuit", "resources", "problem_cost",
+    "durr_hoyer", "quantum_random", "quantum_hybrid",
 ]

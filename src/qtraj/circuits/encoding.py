@@ -1,0 +1,274 @@
+"""Integer costs for the threshold oracles.
+
+Costs are quantized to integers with a stated ``resolution``:
+``cost ~= offset + resolution * q``. The oracle for threshold ``q_y`` marks the codes with
+``q(code) < q_y``. Infeasible states and unused codes get a *penalty* integer that is
+never below any threshold, so they are never marked; thresholds run from the
+cheapest quantized cost to ``q_hi`` (= the largest feasible quantized cost + 1, the
+threshold that stands for ``y = +inf``).
+
+The value register must hold ``v = q(code) - q_y`` for every code and every threshold
+in two's complement without wrapping; :attr:`QuantizedCost.value_bits` is computed from
+the exact range of ``v`` (not guessed).
+
+Two representations share that contract:
+
+* ``table``: ``q`` for every code of the index register (any cost function);
+* ``separable``: ``q = sum_t q_t(digits of the term's variables)`` over terms on one or
+  two variables (tables extended to every code of their registers, unused codes
+  penalized). The oracle compiles each term separately, so gates grow with the terms'
+  table sizes, never with N.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..problems.base import Problem, Term
+from .layout import IndexLayout, PackedLayout, ProductLayout
+
+
+def twos_complement_bits(lo: int, hi: int) -> int:
+    """Smallest m with ``-2^(m-1) <= lo`` and ``hi <= 2^(m-1) - 1`` (at least 2)."""
+    m = 2
+    while not (-(2 ** (m - 1)) <= lo and hi <= 2 ** (m - 1) - 1):
+        m += 1
+    return m
+
+
+@dataclass(frozen=True)
+class QTerm:
+    """An integer term on index qubits: ``table[local code]`` over ``qubits`` (LSB first)."""
+
+    qubits: tuple[int, ...]
+    table: np.ndarray
+
+
+class QuantizedCost:
+    """Integer cost on the codes of an index layout (see module docstring)."""
+
+    def __init__(self, layout: IndexLayout, kind: str, resolution: float, offset: float,
+                 q_lo: int, q_hi: int, table: np.ndarray | None = None,
+                 terms: tuple[QTerm, ...] = (), min_gap: float | None = None):
+        self.layout = layout
+        self.kind = kind
+        self.resolution = float(resolution)
+        self.offset = float(offset)
+        self.q_lo = int(q_lo)
+        self.q_hi = int(q_hi)
+        self.table = table
+        self.terms = terms
+        self.min_gap = min_gap
+        qmin, qmax = self._range()
+        self.value_bits = twos_complement_bits(qmin - self.q_hi, qmax - self.q_lo)
+
+    # ------------------------------------------------------------ evaluation
+    def _range(self) -> tuple[int, int]:
+        if self.kind == "table":
+            return int(self.table.min()), int(self.table.max())
+        return (sum(int(t.table.min()) for t in self.terms), sum(int(t.table.max()) for t in self.terms))
+
+    def q_of_codes(self, codes) -> np.ndarray:
+        """Quantized cost of each code of the index register (penalties included)."""
+        c = np.asarray(codes, dtype=np.int64)
+        if self.kind == "table":
+            return self.table[c]
+        out = np.zeros(c.shape, dtype=np.int64)
+        for t in self.terms:
+            local = np.zeros(c.shape, dtype=np.int64)
+            for j, q in enumerate(t.qubits):
+                local |= ((c >> q) & 1) << j
+            out += t.table[local]
+        return out
+
+    def q_of_cost(self, y: float) -> int:
+        """The integer threshold for a cost ``y`` (``+inf`` -> ``q_hi``, marking every feasible state)."""
+        if not math.isfinite(y):
+            if y > 0:
+                return self.q_hi
+            raise ValueError("threshold: -inf marks nothing useful; give a finite threshold")
+        q = math.floor((y - self.offset) / self.resolution + 0.5)
+        return int(min(max(q, self.q_lo - 1), self.q_hi))
+
+    def marked(self, q_y: int) -> np.ndarray:
+        """Boolean over all codes: the oracle's marked set for integer threshold ``q_y``."""
+        codes = np.arange(2**self.layout.num_qubits)
+        used = self.layout.state_of_code(codes) >= 0
+        return used & (self.q_of_codes(codes) < q_y)
+
+    def describe(self) -> dict:
+        return {
+            "strategy": self.kind,
+            "resolution": self.resolution,
+            "offset": self.offset,
+            "value_bits": self.value_bits,
+            "threshold_range": [self.q_lo, self.q_hi],
+            "min_cost_gap": self.min_gap,
+            "order_exact": None if self.min_gap is None else bool(self.min_gap > 2 * self.resolution and getattr(self, "saturated_above", None) is None),
+            "saturated_above": getattr(self, "saturated_above", None),
+        }
+
+
+# ------------------------------------------------------------------ builders
+def _auto_resolution(spread: float, max_value_bits: int) -> float:
+    if spread <= 0:
+        return 1.0
+    return spread / (2 ** (max_value_bits - 2) - 1)
+
+
+def table_cost(layout: IndexLayout, costs: np.ndarray, resolution: float | None = None,
+               max_value_bits: int = 10) -> QuantizedCost:
+    """Quantize ``costs`` (one per valid code, in the order of ``layout.valid_codes()``).
+
+    ``resolution=None``: 1 for integer costs that fit ``max_value_bits``; otherwise a quarter
+    of the gap between the two cheapest distinct costs (so the minimum stays isolated), and
+    if the spread then needs more than ``max_value_bits`` value qubits, costs above the
+    top of the range are saturated there (they compare equal to each other; the minimum
+    and every threshold below the saturation level are unaffected). ``+inf`` entries are
+    infeasible.
+    """
+    n_codes = 2**layout.num_qubits
+    valid = layout.valid_codes()
+    costs = np.asarray(costs, dtype=float).reshape(-1)
+    if costs.size != valid.size:
+        raise ValueError(f"costs: expected {valid.size} values (one per valid code), got {costs.size}")
+    fin = np.isfinite(costs)
+    if not fin.any():
+        raise ValueError("costs: every state is infeasible")
+    cmin, cmax = float(costs[fin].min()), float(costs[fin].max())
+    u = np.unique(costs[fin])
+    gap = float(np.min(np.diff(u))) if u.size > 1 else None
+    cap = None
+    if resolution is None:
+        integral = np.all(np.abs(costs[fin] - np.round(costs[fin])) < 1e-9)
+        if integral and (cmax - cmin) <= 2 ** (max_value_bits - 2) - 2:
+            resolution = 1.0
+        else:
+            # isolate the minimum: the two cheapest distinct costs land 4 steps apart
+            resolution = (u[1] - u[0]) / 4 if u.size > 1 else 1.0
+            if (cmax - cmin) / resolution > 2 ** (max_value_bits - 1) - 3:
+                cap = 2 ** (max_value_bits - 1) - 3  # saturate: costs above offset + cap*res compare equal
+    if not resolution > 0:
+        raise ValueError(f"resolution: must be positive, got {resolution}")
+    offset = cmin
+    q = np.zeros(n_codes, dtype=np.int64)
+    qv = np.floor((costs[fin] - offset) / resolution + 0.5).astype(np.int64)
+    if cap is not None:
+        qv = np.minimum(qv, cap)
+    q_lo, q_hi = int(qv.min()), int(qv.max()) + 1
+    full = np.full(costs.size, q_hi, dtype=np.int64)
+    full[fin] = qv
+    q[:] = q_hi  # unused codes: never below a threshold
+    q[valid] = full
+    qc = QuantizedCost(layout, "table", resolution, offset, q_lo, q_hi, table=q, min_gap=gap)
+    qc.saturated_above = None if cap is None else offset + cap * resolution
+    return qc
+
+
+def separable_cost(layout: ProductLayout, const: float, terms: list[Term],
+                   resolution: float | None = None, max_value_bits: int = 10) -> QuantizedCost:
+    """Quantize a separable cost ``const + sum_t terms[t]`` term by term.
+
+    Each term is shifted by its minimum and rounded: ``q_t = round((t - min t) / resolution)``.
+    Infeasible entries and unused digit codes get ``P_t = q_hi - sum_{s != t} min q_s``, so any
+    state touching one costs at least ``q_hi``.
+    """
+    if not isinstance(layout, ProductLayout):
+        raise TypeError("separable oracles need a ProductLayout (one register per variable)")
+    regs = layout.registers
+    D = len(regs)
+    terms = list(terms)
+    covered = {v for t in terms for v in t.variables}
+    for k, r in enumerate(regs):  # variables whose unused codes no term would penalize
+        if k not in covered and r.levels < 2**r.size:
+            terms.append(Term((k,), np.zeros(r.levels)))
+    for t in terms:
+        if any(not 0 <= v < D for v in t.variables):
+            raise ValueError(f"term on variables {t.variables}: outside 0..{D - 1}")
+    mins = []
+    spreads = []
+    for t in terms:
+        f = np.isfinite(t.table)
+        if not f.any():
+            raise ValueError(f"term on variables {t.variables}: every entry is infeasible")
+        mins.append(float(t.table[f].min()))
+        spreads.append(float(t.table[f].max() - t.table[f].min()))
+    if resolution is None:
+        integral = all(np.all(np.abs(t.table[np.isfinite(t.table)] - np.round(t.table[np.isfinite(t.table)])) < 1e-9) for t in terms)
+        total = sum(spreads)
+        if integral and total <= 2 ** (max_value_bits - 2) - 1:
+            resolution = 1.0
+        elif layout.num_states <= 2**22:
+            # isolate the minimum: rounding T terms moves a total by < T/2 steps, so steps of
+            # (c2 - c1) / (T + 1) keep the cheapest state strictly below every other
+            tot = np.full(layout.space.size, float(const))
+            dg = layout.space.digits(np.arange(layout.space.size))
+            for t in terms:
+                tot += t.table[tuple(dg[:, v] for v in t.variables)]
+            u = np.unique(tot[np.isfinite(tot)])
+            resolution = (u[1] - u[0]) / (len(terms) + 1) if u.size > 1 else 1.0
+        else:
+            resolution = _auto_resolution(total, max_value_bits)
+    if not resolution > 0:
+        raise ValueError(f"resolution: must be positive, got {resolution}")
+    qts = []
+    for t, mn in zip(terms, mins, strict=True):
+        tab = t.table
+        f = np.isfinite(tab)
+        q = np.zeros(tab.shape, dtype=np.int64)
+        q[f] = np.floor((tab[f] - mn) / resolution + 0.5).astype(np.int64)
+        qts.append((t, q, f))
+    max_fin = [int(q[f].max()) for _, q, f in qts]
+    q_hi = sum(max_fin) + 1
+    qterms = []
+    for i, (t, q, f) in enumerate(qts):
+        pen = q_hi  # every other term is >= 0, so this alone reaches q_hi
+        sizes = [regs[v].size for v in t.variables]
+        full = np.full(tuple(2**s for s in sizes), pen, dtype=np.int64)
+        sl = tuple(slice(0, regs[v].levels) for v in t.variables)
+        block = np.where(f, q, pen)
+        full[sl] = block
+        qubits: list[int] = []
+        for v in t.variables:
+            qubits.extend(range(regs[v].offset, regs[v].offset + regs[v].size))
+        # local code: the first variable's bits lowest
+        if len(t.variables) == 1:
+            flat = full
+        else:
+            flat = full.T.reshape(-1)  # index = d_i + 2^{n_i} d_j
+        qterms.append(QTerm(tuple(qubits), np.ascontiguousarray(flat)))
+    offset = float(const) + sum(mins)
+    qc = QuantizedCost(layout, "separable", resolution, offset, 0, q_hi, terms=tuple(qterms), min_gap=None)
+    qc.saturated_above = None
+    return qc
+
+
+def problem_cost(problem: Problem, layout: IndexLayout | None = None, strategy: str = "auto",
+                 resolution: float | None = None, max_value_bits: int = 10) -> QuantizedCost:
+    """The quantized cost of ``problem`` on ``layout`` (default: one register per variable).
+
+    ``strategy``: ``table`` (any problem; the costs of all N states are evaluated to build
+    it), ``separable`` (problems with :meth:`Problem.separable_terms`), or ``auto``
+    (separable when available on a product layout).
+    """
+    if layout is None:
+        layout = ProductLayout(problem.space)
+    sep = problem.separable_terms() if isinstance(layout, ProductLayout) else None
+    if strategy == "auto":
+        strategy = "separable" if sep is not None else "table"
+    if strategy == "separable":
+        if sep is None:
+            raise ValueError(f"strategy 'separable': problem {problem.name!r} has no separable structure on this layout")
+        const, terms = sep
+        return separable_cost(layout, const, terms, resolution, max_value_bits)
+    if strategy != "table":
+        raise ValueError(f"strategy: expected 'table', 'separable' or 'auto', got {strategy!r}")
+    states = layout.state_of_code(layout.valid_codes())
+    costs = problem.cost(states)
+    return table_cost(layout, costs, resolution, max_value_bits)
+
+
+__all__ = ["QuantizedCost", "QTerm", "table_cost", "separable_cost", "problem_cost", "twos_complement_bits", "PackedLayout"]
