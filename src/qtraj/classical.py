@@ -122,6 +122,9 @@ def exhaustive(
     if not isinstance(problem, Problem):
         raise TypeError(f"problem: expected a qtraj Problem, got {type(problem).__name__}")
     top_k = check_positive_int("top_k", top_k)
+    solver = getattr(problem, "exhaustive_solver", None)
+    if callable(solver):  # a problem-specific exact method (e.g. the moon landing's proven pruning)
+        return solver(top_k=top_k, progress=progress, max_seconds=max_seconds, finalists=finalists)
     chunk_size = check_positive_int("chunk_size", chunk_size)
     space = problem.space
     N = space.size

@@ -104,6 +104,10 @@ def _solve_kwargs(args: argparse.Namespace, method: str) -> dict[str, Any]:
         if method not in ("durr-hoyer", "quantum-random", "quantum-hybrid"):
             raise ValueError(f"--backend applies to quantum methods, not {method!r}")
         kw["backend"] = args.backend
+    if getattr(args, "strategy", None) is not None:
+        if method not in ("durr-hoyer",):
+            raise ValueError(f"--strategy applies to durr-hoyer, not {method!r}")
+        kw["strategy"] = args.strategy
     return kw
 
 
@@ -118,6 +122,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if args.json:
         out = res.to_dict()
         out["backend"] = res.info.get("backend")
+        if "resources" in res.info:
+            out["resources"] = res.info["resources"]
         out["N"] = problem.space.size
         ref = problem.reference()
         if ref:
@@ -163,7 +169,8 @@ def build_parser() -> argparse.ArgumentParser:
     ps.add_argument("--samples", type=int, help="random states drawn (random / hybrid methods)")
     ps.add_argument("--seed", type=int, help="random seed")
     ps.add_argument("--top-k", type=int, dest="top_k")
-    ps.add_argument("--backend", choices=["aer", "ideal"], help="quantum backend")
+    ps.add_argument("--backend", choices=["aer", "ideal", "auto"], help="quantum backend (default auto: Aer when the circuit has <= 22 qubits, else ideal)")
+    ps.add_argument("--strategy", choices=["table", "separable", "auto"], help="oracle compilation (quantum methods)")
     g = ps.add_mutually_exclusive_group()
     g.add_argument("--progress", dest="progress", action="store_true", default=None)
     g.add_argument("--no-progress", dest="progress", action="store_false")
@@ -177,7 +184,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, TypeError, KeyError) as exc:
+    except (ValueError, TypeError, KeyError, MemoryError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"qtraj: error: {msg}", file=sys.stderr)
         return EXIT_USAGE

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from ._util import as_generator, check_positive_int, seed_of
-from .backends import AerBackend, IdealBackend, QiskitBackend, QuantumBackend
+from .backends import AerBackend, IdealBackend, QiskitBackend, QuantumBackend, available_memory_bytes, statevector_bytes
 from .circuits.encoding import problem_cost
 from .circuits.layout import IndexLayout, PackedLayout, ProductLayout
 from .problems.base import Problem
@@ -75,7 +75,7 @@ class _Values:
 
 
 def make_backend(problem: Problem, layout: IndexLayout, backend: Any = "auto", *, strategy: str = "auto",
-                 resolution: float | None = None, max_value_bits: int = 10,
+                 resolution: float | None = None, max_value_bits: int = 7,
                  max_memory_bytes: int | None = None) -> tuple[QuantumBackend, _Values, dict]:
     """Build the backend and the comparison value of every state it searches.
 
@@ -85,6 +85,14 @@ def make_backend(problem: Problem, layout: IndexLayout, backend: Any = "auto", *
     """
     info: dict[str, Any] = {}
     name = backend if isinstance(backend, str) else None
+    if name == "aer":  # refuse before any cost is evaluated: the index register alone may not fit
+        limit = max_memory_bytes if max_memory_bytes is not None else available_memory_bytes() // 2
+        nq = layout.num_qubits + 2
+        if statevector_bytes(nq) > limit:
+            raise MemoryError(
+                f"circuit needs at least {nq} qubits ({layout.num_qubits} index + >= 2 value): a statevector of "
+                f">= {statevector_bytes(nq) / 2**30:.3g} GiB, over the {limit / 2**30:.3g} GiB allowed; "
+                "use backend='ideal' or a smaller instance (levels=...)")
     if name == "auto":
         fits = False
         if layout.num_states <= 2**16:
@@ -170,7 +178,7 @@ def _result(problem: Problem, method: str, layout: IndexLayout, run: dict, be: Q
 
 
 def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam: float = 1.34,
-               strategy: str = "auto", resolution: float | None = None, max_value_bits: int = 10,
+               strategy: str = "auto", resolution: float | None = None, max_value_bits: int = 7,
                budget: float | None = None, layout: IndexLayout | None = None,
                max_memory_bytes: int | None = None) -> SearchResult:
     """Method IV: Dürr–Høyer minimum finding over every state of ``problem.space``.
@@ -197,7 +205,7 @@ def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam:
 
 
 def quantum_random(problem: Problem, n_samples: int | None = None, *, backend: Any = "auto", rng: Any = None,
-                   lam: float = 1.34, resolution: float | None = None, max_value_bits: int = 10,
+                   lam: float = 1.34, resolution: float | None = None, max_value_bits: int = 7,
                    budget: float | None = None, max_memory_bytes: int | None = None) -> SearchResult:
     """Method V: Dürr–Høyer over ``n_samples`` states drawn uniformly at random.
 
@@ -221,7 +229,7 @@ def quantum_random(problem: Problem, n_samples: int | None = None, *, backend: A
 
 def quantum_hybrid(problem: Problem, n_samples: int | None = None, radius: Any = None, step: Any = None, *,
                    backend: Any = "auto", rng: Any = None, lam: float = 1.34, resolution: float | None = None,
-                   max_value_bits: int = 10, refine_budget: int = 10**6,
+                   max_value_bits: int = 7, refine_budget: int = 10**6,
                    max_memory_bytes: int | None = None) -> SearchResult:
     """Method VI: Method V, then Dürr–Høyer over the refined grid around its result.
 
