@@ -11,6 +11,8 @@ from .brachistochrone import (
 )
 from .registry import PRESETS, Preset, get_problem, list_presets, register
 
+from . import moon  # noqa: E402,F401  (registers paper-moon, paper-moon-switch)
+
 __all__ = [
     "PaperRecord", "Problem", "Term", "Brachistochrone", "Cycloid",
     "PiecewiseLinearBrachistochrone", "PolynomialBrachistochrone", "coefficient_family",
