@@ -3,6 +3,9 @@
     qtraj list [--json]
     qtraj solve PRESET --method exhaustive|random|hybrid|dp|durr-hoyer|quantum-random|quantum-hybrid
                 [--levels L] [--nodes n] [--samples n] [--seed s] [--backend aer|ideal] [--json]
+    qtraj export PRESET --part oracle|diffusion|iterate|search --threshold Y [--levels L]
+                [--strategy table|separable] --format qasm2|qasm3 -o FILE.qasm
+    qtraj export-reference [circuits]
 
 Errors in the arguments exit with status 2 and a one-line message on stderr.
 """
@@ -152,6 +155,30 @@ def cmd_solve(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_export(args: argparse.Namespace) -> int:
+    from .export import export
+    from .problems.registry import get_problem
+
+    problem = get_problem(args.preset, **_overrides(args))
+    if args.part != "diffusion" and args.threshold is None:
+        raise ValueError(f"--threshold is required for --part {args.part}")
+    out = args.output
+    if not out.endswith(".qasm"):
+        raise ValueError(f"-o: expected a FILE.qasm path, got {out!r}")
+    _, rec = export(problem, args.part, args.threshold, strategy=args.strategy or "auto", fmt=args.format,
+                    resolution=args.resolution, rotations=args.rotations, path=out)
+    print(f"wrote {out} and {out[:-5]}.json: {rec['num_qubits']} qubits, {args.part}, {args.format}")
+    return 0
+
+
+def cmd_export_reference(args: argparse.Namespace) -> int:
+    from .export import export_reference
+
+    for p in export_reference(args.folder):
+        print(p)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="qtraj", description="Global trajectory optimization by discrete search, classical and quantum.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -176,6 +203,24 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--no-progress", dest="progress", action="store_false")
     ps.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     ps.set_defaults(func=cmd_solve)
+
+    pe = sub.add_parser("export", help="write a circuit as OpenQASM plus a JSON layout")
+    pe.add_argument("preset")
+    pe.add_argument("--part", required=True, choices=["oracle", "diffusion", "iterate", "search"])
+    pe.add_argument("--threshold", type=float, help="cost Y: the oracle marks states with cost < Y")
+    pe.add_argument("--levels", type=_int_or_list)
+    pe.add_argument("--nodes", type=_nodes)
+    pe.add_argument("--degree", type=int)
+    pe.add_argument("--strategy", choices=["table", "separable", "auto"])
+    pe.add_argument("--resolution", type=float, help="cost units per integer step (default: automatic)")
+    pe.add_argument("--rotations", type=int, default=1, help="Grover iterates in --part search")
+    pe.add_argument("--format", choices=["qasm2", "qasm3"], default="qasm3")
+    pe.add_argument("-o", "--output", required=True, help="FILE.qasm (FILE.json is written beside it)")
+    pe.set_defaults(func=cmd_export)
+
+    pr = sub.add_parser("export-reference", help="regenerate the reference circuits (circuits/)")
+    pr.add_argument("folder", nargs="?", default="circuits")
+    pr.set_defaults(func=cmd_export_reference)
     return p
 
 
