@@ -55,12 +55,3 @@ def coefficient_space_coeffs(b):
     a2 = 8 * (b2 - 3 * b3 + 6 * b4 - 10 * b5) / pi**2
     a1 = -2 / pi - a2 * pi - a3 * pi**2 - a4 * pi**3 - a5 * pi**4
     return [2.0, a1, a2, a3, a4, a5]
-
-
-def segment_time_quad(xa, ya, xb, yb, y0=2.0, g=G):
-    if ya >= y0 and yb >= y0 or max(ya, yb) > y0:
-        return math.inf
-    m = (yb - ya) / (xb - xa)
-    f = lambda x: math.sqrt((1 + m * m) / (2 * g * (y0 - (ya + m * (x - xa)))))  # noqa: E731
-    pts = [xa] if ya >= y0 else None
-    return quad(f, xa, xb, epsabs=0, epsrel=1e-12, limit=200, points=None if pts is None else None)[0]

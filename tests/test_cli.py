@@ -60,3 +60,13 @@ def test_bad_arguments_exit_nonzero_with_one_line(args):
     lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "error" in lines[0], p.stderr
     assert p.stdout == ""
+
+
+def test_solve_plot_writes_pngs(tmp_path):
+    out = tmp_path / "fig.png"
+    assert main(["solve", "paper-moon", "--levels", "6", "--plot", str(out), "--json"]) == 0
+    for suffix in ("", "_h_t", "_v_t", "_h_v", "_m_t"):
+        p = tmp_path / f"fig{suffix}.png"
+        assert p.exists() and p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert main(["solve", "paper-F", "--plot", str(tmp_path / "path.png")]) == 0
+    assert (tmp_path / "path.png").stat().st_size > 1000

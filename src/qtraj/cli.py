@@ -122,6 +122,11 @@ def cmd_solve(args: argparse.Namespace) -> int:
         raise ValueError(f"--method: unknown {args.method!r}; choose from {', '.join(METHODS)}")
     problem = get_problem(args.preset, **_overrides(args))
     res = solve(problem, args.method, **_solve_kwargs(args, args.method))
+    if args.plot:
+        from .plotting import plot_result
+
+        files = plot_result(problem, res, args.plot)
+        print(f"wrote {', '.join(map(str, files))}", file=sys.stderr)
     if args.json:
         out = res.to_dict()
         out["backend"] = res.info.get("backend")
@@ -202,6 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--progress", dest="progress", action="store_true", default=None)
     g.add_argument("--no-progress", dest="progress", action="store_false")
     ps.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    ps.add_argument("--plot", metavar="FILE.png", help="save the result's figures (moon landing: h(t), v(t), h-v, m(t))")
     ps.set_defaults(func=cmd_solve)
 
     pe = sub.add_parser("export", help="write a circuit as OpenQASM plus a JSON layout")

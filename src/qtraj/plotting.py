@@ -136,3 +136,44 @@ def plot_moon_landing(problem: Any, values_or_result: Any, path: str | os.PathLi
             f.savefig(q, dpi=dpi)
             out.append(q)
     return out
+
+
+def plot_brachistochrone(problem: Any, values_or_result: Any, path: str | os.PathLike, *, dpi: int = 120) -> list[Path]:
+    """The path of a brachistochrone state against the cycloid (the paper's Fig. of Examples A-C)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    values = _state_values(problem, values_or_result)
+    xs, ys = problem.path_xy(values)
+    cyc = problem.physics.cycloid()
+    xc = np.linspace(problem.physics.start[0], problem.physics.end[0], 400)
+    fig = Figure(figsize=(6.4, 4.0))
+    _canvas(fig)
+    ax = fig.add_subplot(111)
+    ax.plot(xc, cyc.y(xc), "k--", label=f"cycloid, T = {cyc.time:.6f} s")
+    t = problem.accurate_cost(values)
+    ax.plot(xs, ys, "-", label=f"{problem.name}, T = {t:.6f} s")
+    if hasattr(problem, "family") and problem.family.nodes is not None:
+        ax.plot(problem.family.nodes, [problem.physics.start[1], *values, problem.physics.end[1]], "o", ms=4)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.legend()
+    p = Path(path)
+    if p.suffix.lower() != ".png":
+        p = p.with_suffix(".png")
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(p, dpi=dpi, bbox_inches="tight")
+    return [p]
+
+
+def plot_result(problem: Any, values_or_result: Any, path: str | os.PathLike) -> list[Path]:
+    """Save the figures that fit ``problem`` (moon landing: h(t), v(t), h-v, m(t); brachistochrone: path)."""
+    from .problems.moon import MoonLanding
+
+    if isinstance(problem, MoonLanding):
+        return plot_moon_landing(problem, values_or_result, path)
+    if hasattr(problem, "path_xy") and hasattr(problem, "physics"):
+        return plot_brachistochrone(problem, values_or_result, path)
+    raise ValueError(f"--plot: no figure defined for problem {problem.name!r}")

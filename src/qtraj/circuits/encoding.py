@@ -144,8 +144,8 @@ def table_cost(layout: IndexLayout, costs: np.ndarray, resolution: float | None 
     cap = None
     if resolution is None:
         integral = np.all(np.abs(costs[fin] - np.round(costs[fin])) < 1e-9)
-        if integral and (cmax - cmin) <= 2 ** (max_value_bits - 2) - 2:
-            resolution = 1.0
+        if integral and (cmax - cmin) <= 2 ** (max_value_bits - 1) - 3:
+            resolution = 1.0  # exact
         else:
             # isolate the minimum: the two cheapest distinct costs land 4 steps apart
             resolution = (u[1] - u[0]) / 4 if u.size > 1 else 1.0
@@ -199,7 +199,7 @@ def separable_cost(layout: ProductLayout, const: float, terms: list[Term],
     if resolution is None:
         integral = all(np.all(np.abs(t.table[np.isfinite(t.table)] - np.round(t.table[np.isfinite(t.table)])) < 1e-9) for t in terms)
         total = sum(spreads)
-        if integral and total <= 2 ** (max_value_bits - 2) - 1:
+        if integral:  # integer terms: resolution 1 is exact, no rounding at all
             resolution = 1.0
         elif layout.num_states <= 2**22:
             # isolate the minimum: rounding T terms moves a total by < T/2 steps, so steps of

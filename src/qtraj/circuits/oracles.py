@@ -124,22 +124,21 @@ def phase_encoding(cost: QuantizedCost, threshold: int | float | ParameterExpres
             ang = (ang + np.pi) % (2 * np.pi) - np.pi
             if abs(ang) < 1e-12:
                 continue
-            diff = cur ^ mask
-            i = 0
-            while diff:
-                if diff & 1:
-                    qc.cx(index_qubits[i], val[b])
-                diff >>= 1
-                i += 1
+            _fold_parity(qc, cur ^ mask, index_qubits, val[b])
             cur = mask
             qc.rz(ang, val[b])
-        i = 0
-        while cur:
-            if cur & 1:
-                qc.cx(index_qubits[i], val[b])
-            cur >>= 1
-            i += 1
+        _fold_parity(qc, cur, index_qubits, val[b])  # back to the bare value qubit
     return qc
+
+
+def _fold_parity(qc: QuantumCircuit, mask: int, index_qubits, target) -> None:
+    """CNOT every index qubit in ``mask`` onto ``target`` (toggles those bits of its parity)."""
+    i = 0
+    while mask:
+        if mask & 1:
+            qc.cx(index_qubits[i], target)
+        mask >>= 1
+        i += 1
 
 
 def encoder(cost: QuantizedCost, threshold) -> QuantumCircuit:
