@@ -175,9 +175,11 @@ def threshold_oracle(cost: QuantizedCost, threshold: int | float | Parameter | N
     qc = QuantumCircuit(*idx, val, name="oracle")
     label = f"y={threshold}" if not isinstance(threshold, ParameterExpression) else f"y={threshold}"
     g = enc.to_instruction(label=f"encode q-{label}")
+    g_inv = g.inverse()
+    g_inv.label = f"uncompute q-{label}"
     qc.append(g, qc.qubits)
-    qc.z(val[-1])
-    qc.append(g.inverse(), qc.qubits)
+    qc.z(val[-1], label="sign")
+    qc.append(g_inv, qc.qubits)
     qc.metadata = {"threshold": threshold if not isinstance(threshold, ParameterExpression) else str(threshold),
                    "strategy": cost.kind, "resolution": cost.resolution, "value_bits": cost.value_bits}
     return qc
