@@ -67,8 +67,12 @@ class QuantizedCost:
 
     # ------------------------------------------------------------ evaluation
     def _range(self) -> tuple[int, int]:
+        """Smallest and largest q over every code (exact when the register is small enough to list)."""
         if self.kind == "table":
             return int(self.table.min()), int(self.table.max())
+        if self.layout.num_qubits <= 22:
+            q = self.q_of_codes(np.arange(2**self.layout.num_qubits))
+            return int(q.min()), int(q.max())
         return (sum(int(t.table.min()) for t in self.terms), sum(int(t.table.max()) for t in self.terms))
 
     def q_of_codes(self, codes) -> np.ndarray:
