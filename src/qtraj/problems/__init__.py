@@ -12,6 +12,7 @@ from .brachistochrone import (
 from .registry import PRESETS, Preset, get_problem, list_presets, register
 
 from . import moon  # noqa: E402,F401  (registers paper-moon, paper-moon-switch)
+from . import isoperimetric  # noqa: E402,F401  (registers paper-G, paper-H, paper-I)
 
 __all__ = [
     "PaperRecord", "Problem", "Term", "Brachistochrone", "Cycloid",
