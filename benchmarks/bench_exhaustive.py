@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import resource
 import statistics
 import subprocess
 import sys
@@ -54,8 +53,8 @@ def brute_rate(problem, sub_levels=11, repeats=3):
 
 def peak_rss_of(preset: str) -> tuple[float, float]:
     code = (
-        "import resource, qtraj, json; r = qtraj.exhaustive(qtraj.get_problem(%r));"
-        "print(json.dumps([r.wall_time_s, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024]))" % preset
+        f"import resource, qtraj, json; r = qtraj.exhaustive(qtraj.get_problem({preset!r}));"
+        "print(json.dumps([r.wall_time_s, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024]))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     wall, rss_mb = json.loads(out.strip().splitlines()[-1])

@@ -154,10 +154,10 @@ def test_grover_iterate_is_diffusion_after_oracle():
     lay = ProductLayout(space)
     cost = table_cost(lay, np.arange(15.0) % 7)
     G = grover_iterate(cost, 4)
-    O = threshold_oracle(cost, 4)
-    Dg = QuantumCircuit(O.num_qubits)
+    orc = threshold_oracle(cost, 4)
+    Dg = QuantumCircuit(orc.num_qubits)
     Dg.compose(diffusion(lay), range(lay.num_qubits), inplace=True)
-    np.testing.assert_allclose(Operator(G).data, (Operator(Dg) @ Operator(O)).data, atol=1e-9)
+    np.testing.assert_allclose(Operator(G).data, (Operator(Dg) @ Operator(orc)).data, atol=1e-9)
 
 
 def test_search_probability_matches_grover_rotation():

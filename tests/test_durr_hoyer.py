@@ -102,7 +102,7 @@ def test_counts_and_threshold_history():
     prob = small()
     r = qtraj.durr_hoyer(prob, backend="ideal", rng=1, strategy="table", max_value_bits=6)
     th = [h["threshold"] for h in r.history]
-    assert all(b < a for a, b in zip(th, th[1:]))  # thresholds strictly decrease
+    assert all(b < a for a, b in zip(th, th[1:], strict=False))  # thresholds strictly decrease
     assert r.history[-1]["oracle_calls"] == r.info["oracle_calls_to_final_minimum"] <= r.oracle_calls
     assert r.method == "durr-hoyer" and r.shots == r.circuits_run
 

@@ -10,7 +10,18 @@ The public API (everything re-exported here)::
 See the README for the full tour.
 """
 
+from . import circuits
+from .circuits import (
+    diffusion,
+    grover_iterate,
+    problem_cost,
+    resources,
+    search_circuit,
+    state_preparation,
+    threshold_oracle,
+)
 from .classical import ExhaustiveTooLarge, dynamic_programming, exhaustive, hybrid, random_search
+from .durr_hoyer import durr_hoyer, quantum_hybrid, quantum_random
 from .problems import (
     PRESETS,
     Brachistochrone,
@@ -25,17 +36,6 @@ from .problems import (
     lagrange_family,
     list_presets,
 )
-from . import circuits
-from .circuits import (
-    diffusion,
-    grover_iterate,
-    problem_cost,
-    resources,
-    search_circuit,
-    state_preparation,
-    threshold_oracle,
-)
-from .durr_hoyer import durr_hoyer, quantum_hybrid, quantum_random
 from .results import SearchResult
 from .solve import METHODS, solve
 from .space import SearchSpace

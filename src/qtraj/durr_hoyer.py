@@ -33,7 +33,14 @@ from typing import Any
 import numpy as np
 
 from ._util import as_generator, check_positive_int, seed_of
-from .backends import AerBackend, IdealBackend, QiskitBackend, QuantumBackend, available_memory_bytes, statevector_bytes
+from .backends import (
+    AerBackend,
+    IdealBackend,
+    QiskitBackend,
+    QuantumBackend,
+    available_memory_bytes,
+    statevector_bytes,
+)
 from .circuits.encoding import problem_cost
 from .circuits.layout import IndexLayout, PackedLayout, ProductLayout
 from .problems.base import Problem
@@ -61,7 +68,7 @@ class _Values:
         if self.dense:  # all states, in index order
             self._arr = self.values
         else:
-            self._map = dict(zip(self.states.tolist(), self.values.tolist()))
+            self._map = dict(zip(self.states.tolist(), self.values.tolist(), strict=True))
 
     def __call__(self, state: int) -> float:
         if state < 0:

@@ -24,7 +24,13 @@ from qiskit import qasm2, qasm3, transpile
 from qiskit.circuit import QuantumCircuit
 
 from .circuits.encoding import QuantizedCost, problem_cost
-from .circuits.grover import BASIS_GATES, diffusion, grover_iterate, search_circuit, state_preparation
+from .circuits.grover import (
+    BASIS_GATES,
+    diffusion,
+    grover_iterate,
+    search_circuit,
+    state_preparation,
+)
 from .circuits.layout import ProductLayout
 from .circuits.oracles import threshold_oracle
 from .problems.base import Problem

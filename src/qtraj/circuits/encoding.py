@@ -228,7 +228,7 @@ def separable_cost(layout: ProductLayout, const: float, terms: list[Term],
     max_fin = [int(q[f].max()) for _, q, f in qts]
     q_hi = sum(max_fin) + 1
     qterms = []
-    for i, (t, q, f) in enumerate(qts):
+    for t, q, f in qts:
         pen = q_hi  # every other term is >= 0, so this alone reaches q_hi
         sizes = [regs[v].size for v in t.variables]
         full = np.full(tuple(2**s for s in sizes), pen, dtype=np.int64)

@@ -1,5 +1,9 @@
 """Problem families and the registry of the paper's presets."""
 
+from . import (
+    isoperimetric,  # noqa: E402,F401  (registers paper-G, paper-H, paper-I)
+    moon,  # noqa: E402,F401  (registers paper-moon, paper-moon-switch)
+)
 from .base import PaperRecord, Problem, Term
 from .brachistochrone import (
     Brachistochrone,
@@ -10,9 +14,6 @@ from .brachistochrone import (
     lagrange_family,
 )
 from .registry import PRESETS, Preset, get_problem, list_presets, register
-
-from . import moon  # noqa: E402,F401  (registers paper-moon, paper-moon-switch)
-from . import isoperimetric  # noqa: E402,F401  (registers paper-G, paper-H, paper-I)
 
 __all__ = [
     "PaperRecord", "Problem", "Term", "Brachistochrone", "Cycloid",
