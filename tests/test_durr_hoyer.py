@@ -138,3 +138,20 @@ def test_bad_parameters():
         qtraj.durr_hoyer(small(), lam=1.0)
     with pytest.raises(ValueError, match="backend"):
         qtraj.durr_hoyer(small(), backend="quantum-annealer")
+
+
+@pytest.mark.parametrize("name, overrides", [("paper-moon", {"levels": 5}), ("paper-G", {"levels": 6, "nodes": 2}),
+                                             ("paper-D3", {"levels": 7})])
+def test_every_method_applies_to_every_problem(name, overrides):
+    prob = qtraj.get_problem(name, **overrides)
+    truth = qtraj.exhaustive(prob)
+    assert qtraj.durr_hoyer(prob, backend="ideal", rng=0).index == truth.index
+    for method in ("random", "hybrid", "quantum-random", "quantum-hybrid"):
+        kw = {"rng": 0}
+        if method.startswith("quantum"):
+            kw["backend"] = "ideal"
+        r = qtraj.solve(prob, method, **kw)
+        assert r.method == method and np.isfinite(r.fun) and r.objective_name == prob.objective_name
+        # the exhaustive optimum of the coarse grid is a bound for the samples-only methods
+        if method in ("random", "quantum-random"):
+            assert r.fun >= truth.fun - 1e-12

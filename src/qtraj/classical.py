@@ -198,7 +198,7 @@ def random_search(problem: Problem, n_samples: int | None = None, rng: Any = Non
     ``history``); costs are evaluated in batches.
     """
     if n_samples is None:
-        n_samples = int(problem.defaults.get("random", {}).get("samples", min(5000, problem.space.size)))
+        n_samples = min(int(problem.defaults.get("random", {}).get("samples", 5000)), problem.space.size)
     n = check_positive_int("n_samples", n_samples)
     if n > problem.space.size:
         raise ValueError(f"n_samples: {n} exceeds the number of states N = {problem.space.size:,}")
@@ -253,7 +253,7 @@ def hybrid(
     """
     d = problem.defaults.get("hybrid", {})
     if n_samples is None:
-        n_samples = int(d.get("samples", min(5000, problem.space.size)))
+        n_samples = min(int(d.get("samples", 5000)), problem.space.size)
     dr, ds = _default_refinement(problem, check_positive_int("refine_budget", refine_budget))
     radius = np.broadcast_to(np.asarray(d.get("radius", dr) if radius is None else radius, dtype=float), (problem.space.ndim,))
     step = np.broadcast_to(np.asarray(d.get("step", ds) if step is None else step, dtype=float), (problem.space.ndim,))

@@ -201,7 +201,7 @@ def build_parser() -> argparse.ArgumentParser:
     ps.add_argument("--samples", type=int, help="random states drawn (random / hybrid methods)")
     ps.add_argument("--seed", type=int, help="random seed")
     ps.add_argument("--top-k", type=int, dest="top_k")
-    ps.add_argument("--backend", choices=["aer", "ideal", "auto"], help="quantum backend (default auto: Aer when the circuit has <= 22 qubits, else ideal)")
+    ps.add_argument("--backend", choices=["aer", "ideal", "auto"], help="quantum backend (default auto: Aer when the circuit has <= 16 qubits, else ideal)")
     ps.add_argument("--strategy", choices=["table", "separable", "auto"], help="oracle compilation (quantum methods)")
     g = ps.add_mutually_exclusive_group()
     g.add_argument("--progress", dest="progress", action="store_true", default=None)

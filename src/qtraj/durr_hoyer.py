@@ -49,8 +49,9 @@ from .solve import register_method
 
 __all__ = ["durr_hoyer", "quantum_random", "quantum_hybrid", "dh_budget", "make_backend"]
 
-#: the largest circuit ``backend='auto'`` hands to Aer (qubits); above it, the ideal backend
-AUTO_AER_QUBITS = 22
+#: the largest circuit ``backend="auto"`` hands to Aer (qubits; beyond it gate-level simulation of a
+#: whole Dürr–Høyer run takes minutes to hours here); above it, the ideal backend
+AUTO_AER_QUBITS = 16
 
 
 def dh_budget(N: int) -> float:
@@ -191,7 +192,7 @@ def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam:
     """Method IV: Dürr–Høyer minimum finding over every state of ``problem.space``.
 
     ``backend``: ``'aer'`` (gate-level circuits on AerSimulator), ``'ideal'`` (exact
-    measurement statistics), ``'auto'`` (Aer when the circuit has at most 22 qubits, else
+    measurement statistics), ``'auto'`` (Aer when the circuit has at most 16 qubits, else
     ideal), or a Qiskit ``BackendV2`` / ``SamplerV2``. ``strategy``: ``table``,
     ``separable`` or ``auto`` (separable when the problem is). ``budget``: Grover rotations
     (default ``22.5 sqrt(N) + 1.4 log2(N)^2``). ``wall_time_s`` excludes building and
@@ -221,7 +222,7 @@ def quantum_random(problem: Problem, n_samples: int | None = None, *, backend: A
     (``info['oracle_table_evals']``).
     """
     if n_samples is None:
-        n_samples = int(problem.defaults.get("random", {}).get("samples", min(5000, problem.space.size)))
+        n_samples = min(int(problem.defaults.get("random", {}).get("samples", 5000)), problem.space.size)
     n = check_positive_int("n_samples", n_samples)
     seed = seed_of(rng)
     gen = as_generator(rng)
@@ -247,7 +248,7 @@ def quantum_hybrid(problem: Problem, n_samples: int | None = None, radius: Any =
 
     d = problem.defaults.get("hybrid", {})
     if n_samples is None:
-        n_samples = int(d.get("samples", min(5000, problem.space.size)))
+        n_samples = min(int(d.get("samples", 5000)), problem.space.size)
     dr, ds = _default_refinement(problem, refine_budget)
     radius = np.broadcast_to(np.asarray(d.get("radius", dr) if radius is None else radius, dtype=float), (problem.space.ndim,))
     step = np.broadcast_to(np.asarray(d.get("step", ds) if step is None else step, dtype=float), (problem.space.ndim,))
