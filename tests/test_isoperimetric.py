@@ -105,6 +105,22 @@ def test_overrides():
     p = get_problem("paper-G", length=2.0, quad_points=20)
     assert p.quad_points == 20
     assert p.reference()["objective"] == pytest.approx(4.0 / (2 * PI), rel=1e-15)
+    p = get_problem("paper-G", nodes=[1.8, 2.2, 2.6, PI], levels=5)  # free abscissae, theta = pi allowed
+    assert p.space.ndim == 4 and p.thetas[-1] == PI
+    with pytest.raises(ValueError, match="thetas"):
+        get_problem("paper-G", nodes=[2.0, 1.9])
+    with pytest.raises(ValueError, match="thetas"):
+        get_problem("paper-G", nodes=[1.5, 2.0])
+
+
+def test_cli_solve(capsys):
+    from qtraj.cli import main
+
+    assert main(["solve", "paper-G", "--levels", "11"]) == 0
+    out = capsys.readouterr().out
+    assert "area" in out and "semicircle" in out and "coefficients" in out
+    assert main(["solve", "paper-H", "--levels", "5", "--nodes", "2.0,2.5", "--json"]) == 0
+    assert '"objective_name": "area"' in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("kw, msg", [
@@ -339,7 +355,7 @@ def test_exhaustive_paper_h_is_not_refused_and_paper_i_is():
         exhaustive(get_problem("paper-I"))
 
 
-@pytest.mark.parametrize("levels, nodes", [(11, 3), (21, 3), (13, 4)])
+@pytest.mark.parametrize("levels, nodes", [(11, 3), (21, 3), (13, 4), (9, 7), (17, 5)])
 def test_branch_and_bound_equals_exhaustive(levels, nodes):
     p = get_problem("paper-G", levels=levels, nodes=nodes)
     ex = exhaustive(p)

@@ -76,7 +76,8 @@ grid's 0.0024%). What the structure does buy is :func:`branch_and_bound`.
 with a certificate: ``sqrt(I)`` is a Euclidean norm of ``v`` and the length is bounded
 below by the (convex, 1-homogeneous) length of an inscribed polygon, so ``sqrt(A)`` is
 bounded by a ratio of two norms and boxes of digit space can be bounded rigorously and
-discarded: paper-H (1.05e10 states) in seconds, paper-I (1.07e14) in tens of minutes.
+discarded: paper-H (1.05e10 states) in 1.6 s, paper-I (1.07e14) in 46 min (2.4e9 boxes,
+2 cores, a loaded machine).
 """
 
 from __future__ import annotations
@@ -542,7 +543,7 @@ def _bb_tree(lo0, hi0, vals, A, absA, CH, Bl, wl, Ql, Bh, wh, Qh, Bq, rho0, tau,
     Every feasible state with rho >= rho_inc (1 - tau)^2 is written to the candidate
     buffer (the best ``cap`` of them if more); rho_inc starts at rho0 and rises with
     certain leaf values. stats: boxes bounded, boxes pruned, leaves bounded, leaves
-    evaluated, candidates seen, uncertain leaves.
+    evaluated, candidates seen, uncertain leaves, uncertain candidates lost (buffer full).
     """
     n = lo0.shape[0]
     m = CH.shape[0]
@@ -609,16 +610,21 @@ def _bb_tree(lo0, hi0, vals, A, absA, CH, Bl, wl, Ql, Bh, wh, Qh, Bq, rho0, tau,
                 continue
             if not certain:
                 stats[5] += 1
-            if rho >= rho_inc * (1.0 - tau) * (1.0 - tau):
+            if rho >= rho_inc * (1.0 - tau) * (1.0 - tau) or not certain:
+                # a leaf whose two rules disagree is kept whatever its value (it passed the
+                # polygon bound); its accurate cost decides later. Full buffer: replace the
+                # worst certain entry (never an uncertain one)
                 stats[4] += 1
                 slot = ncand
                 if ncand >= cap:
-                    slot = 0
-                    for t2 in range(1, cap):
-                        if cand_rho[t2] < cand_rho[slot]:
+                    slot = -1
+                    for t2 in range(cap):
+                        if cand_flag[t2] == 1 and (slot < 0 or cand_rho[t2] < cand_rho[slot]):
                             slot = t2
-                    if cand_rho[slot] >= rho:
+                    if slot >= 0 and certain and cand_rho[slot] >= rho:
                         slot = -1
+                    if slot < 0 and not certain:
+                        stats[6] += 1  # an uncertain candidate was lost: not certified
                 else:
                     ncand += 1
                 if slot >= 0:
@@ -715,8 +721,9 @@ class IsoperimetricLagrange(Problem):
     thetas:
         The free nodes ``theta_1 < ... < theta_n`` in ``(pi/2, pi]`` (default: the paper's
         layout ``pi/2 + k pi/(2(n+1))``). ``theta_0 = pi/2`` with ``r = 0`` is always added.
-    physics:
-        :class:`Isoperimetric` (the fixed length, default ``pi/3``).
+    spec:
+        :class:`Isoperimetric`, the fixed length (default ``pi/3``); kept as ``self.spec``
+        (not ``physics``, which the plotting helpers read as a brachistochrone's).
     quad_points:
         Gauss-Legendre nodes of the batch cost (default ``max(16, 2n + 8)``).
     """
@@ -735,12 +742,12 @@ class IsoperimetricLagrange(Problem):
         name: str,
         space: SearchSpace,
         thetas: Sequence[float] | None = None,
-        physics: Isoperimetric | None = None,
+        spec: Isoperimetric | None = None,
         paper: PaperRecord | None = None,
         quad_points: int | None = None,
     ):
         super().__init__(name, space, paper)
-        self.physics = physics or Isoperimetric()
+        self.spec = spec or Isoperimetric()
         n = space.ndim
         if thetas is None:
             th = paper_thetas(n)[1:]
@@ -783,7 +790,7 @@ class IsoperimetricLagrange(Problem):
         CX = Pt[:, 1:] * np.cos(tj[1:]) - Pt[:, :-1] * np.cos(tj[:-1])
         CY = Pt[:, 1:] * np.sin(tj[1:]) - Pt[:, :-1] * np.sin(tj[:-1])
         self._Bk = np.ascontiguousarray(np.concatenate([PhiA, CX, CY, self._Bp], axis=1))
-        self._const = self.physics.area_constant
+        self._const = self.spec.area_constant
         self._tables = None
 
     # ------------------------------------------------------------------ set-up
@@ -797,7 +804,7 @@ class IsoperimetricLagrange(Problem):
         return G
 
     def with_space(self, space: SearchSpace, name: str | None = None) -> IsoperimetricLagrange:
-        return IsoperimetricLagrange(name or self.name, space, self.thetas[1:], self.physics, None, self.quad_points)
+        return IsoperimetricLagrange(name or self.name, space, self.thetas[1:], self.spec, None, self.quad_points)
 
     def _check_values(self, values: Any) -> np.ndarray:
         v = np.asarray(values, dtype=float)
@@ -852,7 +859,7 @@ class IsoperimetricLagrange(Problem):
     def scale(self, values: Any) -> float:
         """``c = length / L[p]``: ``r = c p`` has the prescribed length (``nan`` for p = 0)."""
         L = self.unscaled_length(values)
-        return self.physics.length / L if L > 0 else math.nan
+        return self.spec.length / L if L > 0 else math.nan
 
     def curve(self, values: Any) -> Chebyshev:
         """The scaled curve ``r(theta) = c p(theta)``."""
@@ -910,12 +917,13 @@ class IsoperimetricLagrange(Problem):
         n = stop - start
         thresh0 = math.inf
         if n >= 1 << 16:
-            # a sample of the range gives a first threshold: its k-th best feasible cost (just
-            # above it, so those states are kept again); the top-k of the range stays exact
+            # a sample of the range gives a first threshold: its k-th best feasible cost (a
+            # little above it, so those k states are kept again whatever the rounding of the
+            # two kernels): the top-k of the range stays exact
             idx = np.unique(np.linspace(start, stop - 1, 2048).astype(np.int64))
             sc = np.sort(self.cost_values(self.space.to_values(idx)))
             if sc.size >= k and np.isfinite(sc[k - 1]):
-                thresh0 = float(np.nextafter(sc[k - 1], math.inf))
+                thresh0 = float(sc[k - 1] + 1e-9 * abs(sc[k - 1]) + 1e-300)
         c, i = _iso_topk(int(start), int(n), levels, T, self._w, self._inv, self.quad_points,
                          self.space.ndim, _PIECES, self._wA, _FILTER_CHORDS, self._const, FEAS_TOL, int(k), thresh0)
         keep = i >= 0
@@ -941,11 +949,11 @@ class IsoperimetricLagrange(Problem):
 
     # --------------------------------------------------------------- reporting
     def reference(self) -> dict[str, Any]:
-        return self.physics.reference()
+        return self.spec.reference()
 
     def describe(self, values: Any) -> dict[str, Any]:
         v = self._one(values)
-        ref = self.physics.semicircle()
+        ref = self.spec.semicircle()
         feas = self.feasible(v)
         L = self.unscaled_length(v)
         d: dict[str, Any] = {"feasible": bool(feas), "nodes_theta": self.thetas.tolist(),
@@ -953,7 +961,7 @@ class IsoperimetricLagrange(Problem):
         if not L > 0:
             d.update({"area": math.nan, "error_percent": math.nan, "scale_c": math.nan})
             return d
-        c = self.physics.length / L
+        c = self.spec.length / L
         area = self._const * self.unscaled_area_integral(v) / (L * L)
         r = c * self.polynomial(v)
         mono = r.convert(kind=Polynomial, domain=[-1, 1], window=[-1, 1]).coef
@@ -1109,8 +1117,11 @@ def branch_and_bound(
     over the groups (``progress=True``, or None: when stderr is a terminal). States on one
     ray (``v``, ``2 v``, ...) are
     the same curve and tie; the one reported is the accurate-cost winner among them.
-    ``info["certified"]`` is False if a candidate buffer overflowed or a finalist's two
-    length rules disagreed by more than 1e-12 (then rerun with more ``capacity``).
+    Leaves whose two length rules disagree by more than 1e-12 (wiggly curves) never raise
+    the incumbent and are all re-evaluated with :meth:`accurate_cost`.
+    A full candidate buffer drops its worst certain entries (the best ``capacity`` per
+    sub-box are kept, which is all the re-ranking needs); ``info["certified"]`` is False
+    only if an uncertain candidate had to be dropped (rerun with more ``capacity``).
     """
     if not isinstance(problem, IsoperimetricLagrange):
         raise TypeError(f"problem: expected an IsoperimetricLagrange, got {type(problem).__name__}")
@@ -1186,7 +1197,7 @@ def branch_and_bound(
     cand_flag = np.zeros((R, capacity), dtype=np.int64)
     ncand = np.zeros(R, dtype=np.int64)
     rho_best = np.zeros(R)
-    stats = np.zeros((R, 6), dtype=np.int64)
+    stats = np.zeros((R, 7), dtype=np.int64)
     import sys
 
     import numba
@@ -1228,7 +1239,12 @@ def branch_and_bound(
         cdig = seeds[np.argsort(sc[: len(seeds)])[:finalists]]
         crho = -sc[np.argsort(sc[: len(seeds)])[:finalists]] / const
         cflag = np.ones(crho.size, dtype=np.int64)
-    order = np.argsort(-crho, kind="stable")[: max(finalists, 1)]
+    # finalists: every uncertain candidate, and the best certain ones by their batch value
+    unc = np.flatnonzero(cflag == 0)
+    cer = np.flatnonzero(cflag == 1)
+    order = np.concatenate([unc, cer[np.argsort(-crho[cer], kind="stable")[: max(finalists, 1)]]])
+    if order.size == 0:
+        order = np.argsort(-crho, kind="stable")[: max(finalists, 1)]
     fin_d = cdig[order]
     fin_v = space.values_of_digits(fin_d)
     acc = np.array([problem.accurate_cost(v) for v in fin_v])
@@ -1240,7 +1256,7 @@ def branch_and_bound(
     rho_thr = float(np.max(rho_best))
     info = {
         "N": space.size,
-        "certified": bool(not overflow and np.all(cflag[order] == 1)),
+        "certified": bool(st[6] == 0),
         "tau": tau,
         "chords": chords,
         "roots": R,
@@ -1312,13 +1328,25 @@ _PAPER_I = PaperRecord(
     x=(0.13, 0.26, 0.37, 0.47, 0.55, 0.62, 0.65),
     extra={"nodes_theta": ["pi/2", "9pi/16", "5pi/8", "11pi/16", "3pi/4", "13pi/16", "7pi/8", "15pi/16"],
            "quantum_cost_formula": "101^4 * 2.46", "free_states": 101**7},
-    notes="no coefficients printed; x: scaled node values as printed (rounded)",
+    notes="no coefficients printed; x: scaled node values as printed (rounded: they are the semicircle's). "
+          "qtraj's certified grid optimum (branch_and_bound, 101^7 states) is 0.174492376659 at "
+          "(0.16, 0.34, 0.49, 0.62, 0.73, 0.81, 0.86): the printed 0.174531915 is not reachable on this grid.",
 )
 
 
 def _iso_preset(name: str, default_nodes: int, paper: PaperRecord):
     def build(levels=None, nodes=None, b=None, length=None, quad_points=None) -> Problem:
-        n = default_nodes if nodes is None else _check_int("nodes", nodes, 1, 20)
+        thetas = None
+        if nodes is None:
+            n = default_nodes
+        elif isinstance(nodes, (int, np.integer)) and not isinstance(nodes, bool):
+            n = _check_int("nodes", nodes, 1, 20)
+        else:
+            try:
+                thetas = [float(t) for t in nodes]
+            except (TypeError, ValueError):
+                raise ValueError(f"nodes: expected a count (1..20) or the free abscissae in (pi/2, pi], got {nodes!r}") from None
+            n = _check_int("nodes", len(thetas), 1, 20)
         if levels is None:
             L = [101] * n
         elif isinstance(levels, (int, np.integer)) and not isinstance(levels, bool):
@@ -1335,10 +1363,10 @@ def _iso_preset(name: str, default_nodes: int, paper: PaperRecord):
             raise ValueError(f"b: the largest node value must be a positive number, got {b!r}")
         if length is not None and (isinstance(length, bool) or not isinstance(length, (int, float, np.floating, np.integer))):
             raise ValueError(f"length: must be a positive finite number, got {length!r}")
-        physics = Isoperimetric() if length is None else Isoperimetric(float(length))
+        spec = Isoperimetric() if length is None else Isoperimetric(float(length))
         space = SearchSpace.uniform([0.0] * n, [float(bb)] * n, L, names=[f"r{k + 1}" for k in range(n)])
         pristine = levels is None and nodes is None and b is None and length is None
-        return IsoperimetricLagrange(name, space, None, physics, paper if pristine else None, quad_points)
+        return IsoperimetricLagrange(name, space, thetas, spec, paper if pristine else None, quad_points)
 
     return build
 
