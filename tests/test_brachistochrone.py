@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.interpolate import BarycentricInterpolator
 
-from _independent import lagrange_coeffs, scipy_time
+from _independent import coefficient_space_coeffs, lagrange_coeffs, scipy_time
 from qtraj import Brachistochrone, get_problem
 from qtraj.problems.brachistochrone import chebyshev_coefficient_bounds, monomial_coefficients
 
@@ -161,13 +161,7 @@ def test_coefficient_space_matches_relations_6_8():
     prob = get_problem("paper-D")
     b2, b3, b4, b5 = 1.4, -3.5, 0.6, -0.2
     a = monomial_coefficients(prob.path([b2, b3, b4, b5]))
-    pi = math.pi
-    a5 = 64 * b5 / pi**5
-    a4 = 32 * (b4 - 5 * b5) / pi**4
-    a3 = 16 * (b3 - 4 * b4 + 10 * b5) / pi**3
-    a2 = 8 * (b2 - 3 * b3 + 6 * b4 - 10 * b5) / pi**2
-    a1 = -2 / pi - a2 * pi - a3 * pi**2 - a4 * pi**3 - a5 * pi**4
-    np.testing.assert_allclose(a, [2, a1, a2, a3, a4, a5], rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(a, coefficient_space_coeffs([b2, b3, b4, b5]), rtol=1e-10, atol=1e-12)
     assert prob.space.size == 85562001
 
 

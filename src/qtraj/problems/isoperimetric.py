@@ -92,6 +92,7 @@ import numpy as np
 from numba import njit, prange
 from numpy.polynomial import Chebyshev, Polynomial
 
+from .._kernels import _keep  # the shared k-smallest buffer insert
 from ..results import SearchResult
 from ..space import SearchSpace
 from .base import PaperRecord, Problem
@@ -272,18 +273,6 @@ def _feasible_vec(X, ix, Y, iy, oQ, inv, Q, nb, K, tol, beta, stack, depth):  # 
         if not _bern_nonneg(beta, atol, stack, depth):
             return False
     return True
-
-
-@njit(cache=True)
-def _keep(cost, idx, bc, bi):  # pragma: no cover - compiled
-    K = bc.shape[0]
-    worst = 0
-    for t in range(1, K):
-        if bc[t] > bc[worst]:
-            worst = t
-    if cost < bc[worst]:
-        bc[worst] = cost
-        bi[worst] = idx
 
 
 @njit(cache=True, fastmath=_FAST)
