@@ -76,8 +76,8 @@ grid's 0.0024%). What the structure does buy is :func:`branch_and_bound`.
 with a certificate: ``sqrt(I)`` is a Euclidean norm of ``v`` and the length is bounded
 below by the (convex, 1-homogeneous) length of an inscribed polygon, so ``sqrt(A)`` is
 bounded by a ratio of two norms and boxes of digit space can be bounded rigorously and
-discarded: paper-H (1.05e10 states) in 1.6 s, paper-I (1.07e14) in 46 min (2.4e9 boxes,
-2 cores, a loaded machine).
+discarded: paper-H (1.05e10 states) in 1.6 s, paper-I (1.07e14) in 25 min (2.4e9 boxes
+bounded, 2 cores, a shared machine; brute force would take ~11 days at 1.1e8 states/s).
 """
 
 from __future__ import annotations
