@@ -21,6 +21,21 @@ _FAST = {"reassoc", "contract", "arcp", "nsz"}
 
 
 @njit(cache=True)
+def _advance(d, levels):  # pragma: no cover - compiled
+    """Odometer carry after digit 0 wrapped: reset it, carry upwards; return the highest digit moved."""
+    D = levels.shape[0]
+    d[0] = 0
+    k = 1
+    while k < D:
+        d[k] += 1
+        if d[k] < levels[k]:
+            break
+        d[k] = 0
+        k += 1
+    return k
+
+
+@njit(cache=True)
 def _keep(cost, idx, bc, bi):  # pragma: no cover - compiled
     """Insert (cost, idx) into the K-smallest buffer (bc, bi) if it beats its worst entry."""
     K = bc.shape[0]
@@ -80,14 +95,7 @@ def _linear_path_block(i0, n, levels, TQ, TD, cQ, cD, w, out, off, bc, bi):  # p
             i += 1
         if i >= n:
             break
-        d[0] = 0
-        k = 1
-        while k < D:
-            d[k] += 1
-            if d[k] < levels[k]:
-                break
-            d[k] = 0
-            k += 1
+        k = _advance(d, levels)
         for jj in range(min(k, D - 1), 0, -1):
             PQ[jj] = PQ[jj + 1] + TQ[jj, d[jj]]
             PD[jj] = PD[jj + 1] + TD[jj, d[jj]]

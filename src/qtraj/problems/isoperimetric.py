@@ -92,7 +92,7 @@ import numpy as np
 from numba import njit, prange
 from numpy.polynomial import Chebyshev, Polynomial
 
-from .._kernels import _keep  # the shared k-smallest buffer insert
+from .._kernels import _advance, _keep  # shared odometer carry and k-smallest insert
 from ..results import SearchResult
 from ..space import SearchSpace
 from .base import PaperRecord, Problem
@@ -386,14 +386,7 @@ def _iso_block(i0, n, levels, T, w, inv, Q, nb, K, wA, mC, const, tol, out, off,
         i += j1 - j0
         if i >= n:
             break
-        d[0] = 0
-        k = 1
-        while k < D:
-            d[k] += 1
-            if d[k] < levels[k]:
-                break
-            d[k] = 0
-            k += 1
+        k = _advance(d, levels)
         for jj in range(min(k, D - 1), 0, -1):
             for q in range(M):
                 P[jj, q] = P[jj + 1, q] + T[jj, d[jj], q]
