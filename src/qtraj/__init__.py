@@ -21,7 +21,14 @@ from .circuits import (
     threshold_oracle,
 )
 from .classical import ExhaustiveTooLarge, dynamic_programming, exhaustive, hybrid, random_search
-from .durr_hoyer import durr_hoyer, quantum_hybrid, quantum_random
+from .durr_hoyer import (
+    dh_budget,
+    dh_statistics,
+    durr_hoyer,
+    quantum_hybrid,
+    quantum_random,
+    rank_model_statistics,
+)
 from .problems import (
     PRESETS,
     Brachistochrone,
@@ -49,5 +56,5 @@ __all__ = [
     "exhaustive", "random_search", "hybrid", "dynamic_programming", "ExhaustiveTooLarge",
     "solve", "METHODS", "__version__", "circuits", "state_preparation", "threshold_oracle",
     "diffusion", "grover_iterate", "search_circuit", "resources", "problem_cost",
-    "durr_hoyer", "quantum_random", "quantum_hybrid",
+    "durr_hoyer", "quantum_random", "quantum_hybrid", "dh_statistics", "rank_model_statistics", "dh_budget",
 ]

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -47,7 +48,8 @@ from .problems.base import Problem
 from .results import SearchResult
 from .solve import register_method
 
-__all__ = ["durr_hoyer", "quantum_random", "quantum_hybrid", "dh_budget", "make_backend"]
+__all__ = ["durr_hoyer", "quantum_random", "quantum_hybrid", "dh_budget", "make_backend", "dh_statistics",
+           "rank_model_statistics", "RankBackend", "DHStatistics"]
 
 #: the largest circuit ``backend="auto"`` hands to Aer (qubits; beyond it gate-level simulation of a
 #: whole Dürr–Høyer run takes minutes to hours here); above it, the ideal backend
@@ -80,6 +82,60 @@ class _Values:
 
     def min(self) -> float:
         return float(np.min(self.values))
+
+    def random_state(self, gen: np.random.Generator) -> int:
+        return int(self.states[gen.integers(0, self.states.size)])
+
+
+class RankBackend(QuantumBackend):
+    """Exact noiseless statistics of a search space of ``N`` states with distinct costs.
+
+    States are identified with their cost ranks ``0 .. N-1`` (rank 0 the minimum), so
+    nothing is evaluated: Dürr–Høyer's oracle-call statistics depend only on ``N`` when
+    costs are distinct. This is the ideal backend with ``values = arange(N)``, for spaces
+    too large to hold every cost (``paper-H``: 1.05e10 states).
+    """
+
+    name = "ideal-rank-model"
+
+    def __init__(self, N: int):
+        super().__init__()
+        self.N = int(N)
+        if self.N < 1:
+            raise ValueError(f"N: need at least one state, got {N}")
+
+    def marked_count(self, q_y: float) -> int:
+        return int(min(max(math.ceil(q_y), 0), self.N))
+
+    def success_probability(self, q_y: float, rotations: int) -> float:
+        t = self.marked_count(q_y)
+        if t == 0:
+            return 0.0
+        return math.sin((2 * rotations + 1) * math.asin(math.sqrt(t / self.N))) ** 2
+
+    def sample(self, q_y: float, rotations: int, rng: np.random.Generator) -> int:
+        t = self.marked_count(q_y)
+        self.circuits_run += 1
+        self.shots += 1
+        if t > 0 and (t == self.N or rng.random() < self.success_probability(q_y, rotations)):
+            return int(rng.integers(0, t))
+        return int(rng.integers(t, self.N))
+
+
+class _RankValues:
+    """The comparison values of :class:`RankBackend`: a state's value is its rank."""
+
+    def __init__(self, N: int):
+        self.N = int(N)
+
+    def __call__(self, state: int) -> float:
+        return float(state) if state >= 0 else math.inf
+
+    def min(self) -> float:
+        return 0.0
+
+    def random_state(self, gen: np.random.Generator) -> int:
+        return int(gen.integers(0, self.N))
 
 
 def make_backend(problem: Problem, layout: IndexLayout, backend: Any = "auto", *, strategy: str = "auto",
@@ -139,7 +195,7 @@ def _run_dh(be: QuantumBackend, value: _Values, N: int, gen: np.random.Generator
     if budget is None:
         budget = dh_budget(N)
     cap = math.sqrt(N)
-    y = int(value.states[gen.integers(0, value.states.size)])
+    y = value.random_state(gen)
     fy = value(y)
     nfev = 1
     m = 1.0
@@ -277,6 +333,111 @@ def quantum_hybrid(problem: Problem, n_samples: int | None = None, radius: Any =
         info={"backend": second.info.get("backend"), "N": problem.space.size, "refined_N": fine_space.size,
               "stage_info": [first.info, second.info], "index_space": "refined" if best is second else "coarse"},
     )
+
+
+@dataclass(frozen=True)
+class DHStatistics:
+    """Dürr–Høyer over many seeds on one instance (the backend is built once).
+
+    Per seed: ``found`` (the run ended at the minimum of the searched set),
+    ``first_found`` (oracle calls, i.e. Grover rotations, spent when the final state was
+    first measured), ``spent`` (oracle calls under the stopping rule), ``rounds``
+    (circuits run), ``value`` (the final comparison value).
+    """
+
+    N: int
+    backend: str
+    budget: float
+    seeds: tuple[int, ...]
+    found: np.ndarray
+    first_found: np.ndarray
+    spent: np.ndarray
+    rounds: np.ndarray
+    value: np.ndarray
+    minimum: float
+    histories: tuple[tuple[dict, ...], ...]
+    wall_time_s: float
+    info: dict
+
+    @property
+    def fraction_found(self) -> float:
+        return float(np.mean(self.found)) if self.found.size else math.nan
+
+    def summary(self) -> dict[str, Any]:
+        """Mean / median oracle calls to first find the minimum (over the seeds that found it),
+        the calls spent under the stopping rule, and the fraction of seeds that found it."""
+        ff = self.first_found[self.found]
+        return {
+            "N": self.N, "backend": self.backend, "seeds": len(self.seeds), "budget": self.budget,
+            "fraction_found": self.fraction_found,
+            "found": int(np.sum(self.found)),
+            "mean_calls_to_find": float(np.mean(ff)) if ff.size else None,
+            "median_calls_to_find": float(np.median(ff)) if ff.size else None,
+            "p90_calls_to_find": float(np.percentile(ff, 90)) if ff.size else None,
+            "sem_calls_to_find": float(np.std(ff, ddof=1) / math.sqrt(ff.size)) if ff.size > 1 else None,
+            "mean_calls_spent": float(np.mean(self.spent)),
+            "median_calls_spent": float(np.median(self.spent)),
+            "mean_rounds": float(np.mean(self.rounds)),
+            "mean_calls_to_find_over_sqrtN": float(np.mean(ff)) / math.sqrt(self.N) if ff.size else None,
+            "wall_time_s": self.wall_time_s,
+        }
+
+
+def _statistics(be: QuantumBackend, value: Any, N: int, seeds: Any, lam: float, budget: float | None,
+                keep_histories: int, info: dict, progress: Any = None) -> DHStatistics:
+    seeds = tuple(int(s) for s in (range(seeds) if isinstance(seeds, (int, np.integer)) else seeds))
+    if not seeds:
+        raise ValueError("seeds: need at least one seed")
+    minimum = value.min()
+    found, ff, spent, rounds, vals, hist = [], [], [], [], [], []
+    t0 = time.perf_counter()
+    for i, s in enumerate(seeds):
+        run = _run_dh(be, value, N, as_generator(s), lam, budget)
+        found.append(run["value"] <= minimum)
+        ff.append(run["first_found"])
+        spent.append(run["oracle_calls"])
+        rounds.append(run["rounds"])
+        vals.append(run["value"])
+        if i < keep_histories:
+            hist.append(tuple(run["history"]))
+        if progress is not None:
+            progress(i + 1, len(seeds))
+    return DHStatistics(
+        N=N, backend=be.name, budget=dh_budget(N) if budget is None else float(budget), seeds=seeds,
+        found=np.array(found, dtype=bool), first_found=np.array(ff, dtype=float), spent=np.array(spent, dtype=float),
+        rounds=np.array(rounds, dtype=float), value=np.array(vals, dtype=float), minimum=minimum,
+        histories=tuple(hist), wall_time_s=time.perf_counter() - t0, info=info)
+
+
+def dh_statistics(problem: Problem, seeds: Any = 100, *, backend: Any = "ideal", lam: float = 1.34,
+                  strategy: str = "auto", resolution: float | None = None, max_value_bits: int = 7,
+                  budget: float | None = None, layout: IndexLayout | None = None, keep_histories: int = 0,
+                  progress: Any = None, max_memory_bytes: int | None = None) -> DHStatistics:
+    """Method IV over many seeds (``seeds``: a count, meaning ``0 .. seeds-1``, or the seeds).
+
+    Each seed's run is exactly ``durr_hoyer(problem, backend=..., rng=seed)``; the backend
+    (the circuits, or every state's cost for ``ideal``) is built once. ``progress``: a
+    callable ``(done, total)``.
+    """
+    if not lam > 1:
+        raise ValueError(f"lam: the growth factor must be > 1, got {lam}")
+    layout = ProductLayout(problem.space) if layout is None else layout
+    be, value, info = make_backend(problem, layout, backend, strategy=strategy, resolution=resolution,
+                                   max_value_bits=max_value_bits, max_memory_bytes=max_memory_bytes)
+    return _statistics(be, value, layout.num_states, seeds, lam, budget, keep_histories, info, progress)
+
+
+def rank_model_statistics(N: int, seeds: Any = 100, *, lam: float = 1.34, budget: float | None = None,
+                          keep_histories: int = 0, progress: Any = None) -> DHStatistics:
+    """Dürr–Høyer's exact statistics on ``N`` states with distinct costs (:class:`RankBackend`).
+
+    No cost is evaluated; use it for spaces the ideal backend cannot hold. It is exact for
+    distinct costs only: ties (e.g. many infeasible states of equal cost) change the
+    statistics of the real instance.
+    """
+    N = check_positive_int("N", N)
+    return _statistics(RankBackend(N), _RankValues(N), N, seeds, lam, budget, keep_histories,
+                       {"model": "distinct costs; states are cost ranks"}, progress)
 
 
 register_method("durr-hoyer", durr_hoyer)
