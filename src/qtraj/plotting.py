@@ -15,7 +15,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["plot_moon_landing", "moon_landing_figure", "MOON_PANELS"]
+__all__ = ["plot_moon_landing", "moon_landing_figure", "MOON_PANELS", "brachistochrone_figure",
+           "isoperimetric_figure", "convergence_figure", "save_figure"]
 
 #: panel key -> (x quantity, y quantity, axis labels, file suffix)
 MOON_PANELS: dict[str, tuple[str, str, str, str]] = {
@@ -177,3 +178,159 @@ def plot_result(problem: Any, values_or_result: Any, path: str | os.PathLike) ->
     if hasattr(problem, "path_xy") and hasattr(problem, "physics"):
         return plot_brachistochrone(problem, values_or_result, path)
     raise ValueError(f"--plot: no figure defined for problem {problem.name!r}")
+
+
+# ------------------------------------------------------------ paper figures
+def save_figure(fig: Any, path: str | os.PathLike, *, dpi: int = 120) -> Path:
+    """Write ``fig`` as PNG (suffix added when missing; parent directories created)."""
+    p = Path(path)
+    if p.suffix.lower() != ".png":
+        p = p.with_name(p.name + ".png")
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(p, dpi=dpi, metadata={"Software": None})
+    return p
+
+
+def _items(items: Sequence[tuple[str, Any, Any]]) -> list[tuple[str, Any, np.ndarray]]:
+    out = []
+    for item in items:
+        if len(item) != 3:
+            raise ValueError("items: expected (label, problem, values) triples")
+        label, problem, values = item
+        out.append((str(label), problem, _state_values(problem, values)))
+    if not out:
+        raise ValueError("items: need at least one (label, problem, values)")
+    return out
+
+
+def brachistochrone_figure(items: Sequence[tuple[str, Any, Any]], *, errors: bool = False, n: int = 401,
+                           title: str | None = None) -> Any:
+    """Brachistochrone paths against the cycloid (the paper's Figs. of Examples A-C and D-F).
+
+    ``items``: ``(label, problem, values)`` per path; all problems share one physics.
+    ``errors=True`` draws ``y(x) - y_cycloid(x)`` instead of the paths.
+    """
+    from matplotlib.figure import Figure
+
+    its = _items(items)
+    ph = its[0][1].physics
+    cyc = ph.cycloid()
+    xc = np.linspace(ph.start[0], ph.end[0], n)
+    fig = Figure(figsize=(6.8, 4.2), layout="constrained")
+    _canvas(fig)
+    ax = fig.add_subplot(111)
+    if not errors:
+        ax.plot(xc, cyc.y(xc), "k--", lw=1.4, label=f"cycloid, T = {cyc.time:.6f} s")
+    else:
+        ax.axhline(0.0, color="k", lw=0.8, ls="--")
+    for k, (label, prob, v) in enumerate(its):
+        xs, ys = prob.path_xy(v, n)
+        t = prob.accurate_cost(v)
+        lab = f"{label}: T = {t:.6f} s"
+        if errors:
+            ax.plot(xs, ys - cyc.y(xs), color=f"C{k}", lw=1.5, label=lab)
+        else:
+            ax.plot(xs, ys, color=f"C{k}", lw=1.5, label=lab)
+            fam = getattr(prob, "family", None)
+            if fam is not None and getattr(fam, "nodes", None) is not None:
+                ax.plot(fam.nodes, [ph.start[1], *v, ph.end[1]], "o", color=f"C{k}", ms=4)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y(x) - y_cycloid(x)" if errors else "y")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return fig
+
+
+def isoperimetric_figure(items: Sequence[tuple[str, Any, Any]], *, errors: bool = False, n: int = 401,
+                         title: str | None = None) -> Any:
+    """Isoperimetric curves against the semicircle (the paper's Fig. of Examples G-I).
+
+    ``errors=True`` draws ``r(theta) - r_semicircle(theta)`` against ``theta``.
+    """
+    from matplotlib.figure import Figure
+
+    its = _items(items)
+    semi = its[0][1].spec.semicircle()
+    fig = Figure(figsize=(6.8, 4.2), layout="constrained")
+    _canvas(fig)
+    ax = fig.add_subplot(111)
+    ts0, _ = its[0][1].path_polar(its[0][2], n)
+    rs = semi.r(ts0)
+    if errors:
+        ax.axhline(0.0, color="k", lw=0.8, ls="--")
+    else:
+        ax.plot(rs * np.cos(ts0), rs * np.sin(ts0), "k--", lw=1.4, label=f"semicircle, area = {semi.area:.9f}")
+    for k, (label, prob, v) in enumerate(its):
+        ts, r = prob.path_polar(v, n)
+        area = -prob.accurate_cost(v)
+        lab = f"{label}: area = {area:.9f}"
+        if errors:
+            ax.plot(ts, r - semi.r(ts), color=f"C{k}", lw=1.5, label=lab)
+        else:
+            ax.plot(r * np.cos(ts), r * np.sin(ts), color=f"C{k}", lw=1.5, label=lab)
+            th = np.asarray(prob.thetas, dtype=float)
+            rn = prob.curve(v)(th)
+            ax.plot(rn * np.cos(th), rn * np.sin(th), "o", color=f"C{k}", ms=4)
+    if errors:
+        ax.set_xlabel("theta")
+        ax.set_ylabel("r(theta) - r_semicircle(theta)")
+    else:
+        ax.set_aspect("equal")
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return fig
+
+
+def convergence_figure(runs: Sequence[tuple[str, Sequence[dict], float]], *, minimum: float | None = None,
+                       marks: dict[str, float] | None = None, ylabel: str = "threshold (cost of the running best)",
+                       title: str | None = None) -> Any:
+    """Dürr–Høyer convergence: the threshold against cumulative oracle calls, one step line per run.
+
+    ``runs``: ``(label, history, spent)`` with ``history`` the run's threshold updates
+    (``{"oracle_calls", "threshold"}``, as in :attr:`SearchResult.history`) and ``spent``
+    the oracle calls at the end. ``marks``: vertical lines (label -> oracle calls).
+    """
+    from matplotlib.figure import Figure
+
+    if not runs:
+        raise ValueError("runs: need at least one run")
+    two = minimum is not None
+    fig = Figure(figsize=(6.8, 7.0 if two else 4.2), layout="constrained")
+    _canvas(fig)
+    axes = fig.subplots(2 if two else 1, 1, squeeze=False).ravel()
+    finite = [h["threshold"] for _, hist, _ in runs for h in hist if np.isfinite(h["threshold"])]
+    top = max(finite) if finite else 1.0
+    curves = []
+    for label, hist, spent in runs:
+        xs = [max(float(h["oracle_calls"]), 0.0) for h in hist] + [float(spent)]
+        ys = [h["threshold"] if np.isfinite(h["threshold"]) else top for h in hist]
+        curves.append((label, np.array(xs) + 1.0, np.array(ys + [ys[-1]], dtype=float)))
+    for j, ax in enumerate(axes):
+        for k, (label, xs, ys) in enumerate(curves):
+            yy = ys if j == 0 else ys - minimum
+            ax.step(xs, yy, where="post", color=f"C{k % 10}", lw=1.2, label=label if j == 0 else None)
+        if minimum is not None and j == 0:
+            ax.axhline(minimum, color="k", lw=1.0, ls="--", label=f"true minimum {minimum:.10g}")
+        for i, (lab, xv) in enumerate((marks or {}).items()):
+            ax.axvline(float(xv) + 1.0, color="0.4", lw=1.0, ls=[":", "-.", "--"][i % 3], label=lab if j == 0 else None)
+        ax.set_xscale("log")
+        ax.grid(True, alpha=0.3, which="both")
+    if two:
+        gaps = np.concatenate([ys - minimum for _, _, ys in curves])
+        pos = gaps[gaps > 0]
+        lin = float(np.min(pos)) / 2 if pos.size else 1.0
+        axes[1].set_yscale("symlog", linthresh=lin)
+        axes[1].set_ylim(bottom=-lin / 4)
+        axes[1].set_ylabel("threshold - true minimum (symlog; 0 = found)")
+    axes[0].set_ylabel(ylabel)
+    axes[-1].set_xlabel("cumulative oracle calls (Grover rotations) + 1")
+    axes[0].legend(fontsize=7, ncol=2)
+    if title:
+        axes[0].set_title(title, fontsize=10)
+    return fig
