@@ -1360,3 +1360,12 @@ register(Preset("paper-H", "Example H: isoperimetric, theta_k = pi/2 + k pi/12, 
                 _iso_preset("paper-H", 5, _PAPER_H), _ISO_OVR, _PAPER_H, family="isoperimetric"))
 register(Preset("paper-I", "Example I: isoperimetric, theta_k = pi/2 + k pi/16, 7 free nodes, 101 values in [0, 1] (101^7 states: hybrid or branch and bound)",
                 _iso_preset("paper-I", 7, _PAPER_I), _ISO_OVR, _PAPER_I, family="isoperimetric"))
+
+
+def _register_method() -> None:
+    from ..solve import register_method
+
+    register_method("branch-and-bound", branch_and_bound)
+
+
+_register_method()
