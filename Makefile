@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test bench lint circuits clean
+.PHONY: demo test bench lint circuits reproduce clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,9 @@ bench: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples
+
+reproduce: $(STAMP)
+	$(BIN)/qtraj reproduce
 
 circuits: $(STAMP)
 	$(BIN)/qtraj export-reference circuits

@@ -6,6 +6,7 @@
     qtraj export PRESET --part oracle|diffusion|iterate|search --threshold Y [--levels L]
                 [--strategy table|separable] --format qasm2|qasm3 -o FILE.qasm
     qtraj export-reference [circuits]
+    qtraj reproduce [--out DIR] [--quick] [--seeds S] [--aer-seeds S] [--certify] [--render]
 
 Errors in the arguments exit with status 2 and a one-line message on stderr.
 """
@@ -184,6 +185,35 @@ def cmd_export_reference(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+
+    for name in ("seeds", "aer_seeds"):
+        v = getattr(args, name)
+        if v is not None and v < 1:
+            raise ValueError(f"--{name.replace('_', '-')}: must be >= 1, got {v}")
+    out = args.out or ("build/reproduction-quick" if args.quick else "docs")
+    if args.render:
+        from pathlib import Path
+
+        from .reproduce import render_markdown
+
+        src = Path(out) / "data" / "reproduction.json"
+        if not src.is_file():
+            raise ValueError(f"--render: {src} not found; run `qtraj reproduce --out {out}` first")
+        (Path(out) / "reproduction.md").write_text(render_markdown(json.loads(src.read_text())))
+        print(f"wrote {Path(out) / 'reproduction.md'} from {src}", file=sys.stderr)
+        return 0
+    parts = ["qtraj reproduce"] + (["--quick"] if args.quick else []) + (["--certify"] if args.certify else [])
+    if args.seeds is not None:
+        parts.append(f"--seeds {args.seeds}")
+    if args.aer_seeds is not None:
+        parts.append(f"--aer-seeds {args.aer_seeds}")
+    reproduce(out, quick=args.quick, seeds=args.seeds, aer_seeds=args.aer_seeds, certify=args.certify,
+              progress=args.progress, command=" ".join(parts))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="qtraj", description="Global trajectory optimization by discrete search, classical and quantum.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -223,6 +253,17 @@ def build_parser() -> argparse.ArgumentParser:
     pe.add_argument("--format", choices=["qasm2", "qasm3"], default="qasm3")
     pe.add_argument("-o", "--output", required=True, help="FILE.qasm (FILE.json is written beside it)")
     pe.set_defaults(func=cmd_export)
+
+    pp = sub.add_parser("reproduce", help="regenerate the paper's tables and figures (docs/reproduction.md)")
+    pp.add_argument("--out", help="output folder (default: docs; with --quick: build/reproduction-quick)")
+    pp.add_argument("--quick", action="store_true", help="reduced run: 20 seeds, no paper-H exhaustive search (a few minutes)")
+    pp.add_argument("--seeds", type=int, help="seeds per stochastic row (default 100; --quick 20)")
+    pp.add_argument("--aer-seeds", type=int, dest="aer_seeds", help="seeds for the gate-level Aer rows (default 100; --quick 10)")
+    pp.add_argument("--certify", action="store_true", help="also rerun the certified branch and bound of Example I (~25 min)")
+    pp.add_argument("--render", action="store_true",
+                    help="only rewrite OUT/reproduction.md from OUT/data/reproduction.json (no computation)")
+    pp.add_argument("--no-progress", dest="progress", action="store_false", default=True)
+    pp.set_defaults(func=cmd_reproduce)
 
     pr = sub.add_parser("export-reference", help="regenerate the reference circuits (circuits/)")
     pr.add_argument("folder", nargs="?", default="circuits")

@@ -16,19 +16,23 @@ from typing import Any
 import numpy as np
 
 
-def _jsonable(obj: Any) -> Any:
+def _jsonable(obj: Any, nonfinite: str = "string") -> Any:
+    """Plain JSON types; non-finite floats as ``"inf"``/``"-inf"``/``"nan"`` (round trip with
+    :func:`_unfloat`) or, with ``nonfinite="null"``, as ``None``."""
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): _jsonable(v, nonfinite) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [_jsonable(v, nonfinite) for v in obj]
     if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
+        return _jsonable(obj.tolist(), nonfinite)
     if isinstance(obj, (np.integer,)):
         return int(obj)
     if isinstance(obj, (np.floating, float)):
         f = float(obj)
         if np.isfinite(f):
             return f
+        if nonfinite == "null":
+            return None
         return "inf" if f > 0 else ("-inf" if f < 0 else "nan")
     if isinstance(obj, (np.bool_,)):
         return bool(obj)
