@@ -474,6 +474,20 @@ def bernstein_nonnegative(beta: Any, tol: float = FEAS_TOL) -> bool:
 # ---------------------------------------------------------------------------
 # branch and bound (compiled)
 @njit(cache=True)
+def _gl_length(v, B, w, Q):  # pragma: no cover - compiled
+    """Gauss-Legendre length sum_q w_q sqrt(r_q^2 + r'_q^2), r = v @ B[:, :Q], r' = v @ B[:, Q:2Q]."""
+    L = 0.0
+    for q in range(Q):
+        p = 0.0
+        dp = 0.0
+        for k in range(v.shape[0]):
+            p += v[k] * B[k, q]
+            dp += v[k] * B[k, Q + q]
+        L += w[q] * math.sqrt(p * p + dp * dp)
+    return L
+
+
+@njit(cache=True)
 def _bb_leaf_rho(v, A, Bl, wl, Ql, Bh, wh, Qh, Bq, tol, beta, stack, depth):  # pragma: no cover - compiled
     """(rho, certain) of one state: rho = I/L^2 (I exact, L by two GL rules); -1 if infeasible."""
     n = v.shape[0]
@@ -496,22 +510,8 @@ def _bb_leaf_rho(v, A, Bl, wl, Ql, Bh, wh, Qh, Bq, tol, beta, stack, depth):  # 
     for i in range(n):
         for j in range(n):
             i2 += v[i] * A[i, j] * v[j]
-    L1 = 0.0
-    for q in range(Ql):
-        p = 0.0
-        dp = 0.0
-        for k in range(n):
-            p += v[k] * Bl[k, q]
-            dp += v[k] * Bl[k, Ql + q]
-        L1 += wl[q] * math.sqrt(p * p + dp * dp)
-    L2 = 0.0
-    for q in range(Qh):
-        p = 0.0
-        dp = 0.0
-        for k in range(n):
-            p += v[k] * Bh[k, q]
-            dp += v[k] * Bh[k, Qh + q]
-        L2 += wh[q] * math.sqrt(p * p + dp * dp)
+    L1 = _gl_length(v, Bl, wl, Ql)
+    L2 = _gl_length(v, Bh, wh, Qh)
     certain = abs(L1 - L2) <= 1e-12 * L2
     return i2 / (L2 * L2), certain
 
