@@ -335,6 +335,24 @@ def quantum_hybrid(problem: Problem, n_samples: int | None = None, radius: Any =
     )
 
 
+def calls_summary(found: Any, first_found: Any, spent: Any) -> dict[str, Any]:
+    """Per-seed oracle calls -> fraction found, mean / median / p90 / standard error of the calls
+    to first find the minimum (over the seeds that found it), mean / median calls spent."""
+    found = np.asarray(found, dtype=bool)
+    ff = np.asarray(first_found, dtype=float)[found]
+    spent = np.asarray(spent, dtype=float)
+    return {
+        "fraction_found": float(np.mean(found)) if found.size else math.nan,
+        "found": int(np.sum(found)),
+        "mean_calls_to_find": float(np.mean(ff)) if ff.size else None,
+        "median_calls_to_find": float(np.median(ff)) if ff.size else None,
+        "p90_calls_to_find": float(np.percentile(ff, 90)) if ff.size else None,
+        "sem_calls_to_find": float(np.std(ff, ddof=1) / math.sqrt(ff.size)) if ff.size > 1 else None,
+        "mean_calls_spent": float(np.mean(spent)),
+        "median_calls_spent": float(np.median(spent)),
+    }
+
+
 @dataclass(frozen=True)
 class DHStatistics:
     """Dürr–Høyer over many seeds on one instance (the backend is built once).
@@ -369,14 +387,7 @@ class DHStatistics:
         ff = self.first_found[self.found]
         return {
             "N": self.N, "backend": self.backend, "seeds": len(self.seeds), "budget": self.budget,
-            "fraction_found": self.fraction_found,
-            "found": int(np.sum(self.found)),
-            "mean_calls_to_find": float(np.mean(ff)) if ff.size else None,
-            "median_calls_to_find": float(np.median(ff)) if ff.size else None,
-            "p90_calls_to_find": float(np.percentile(ff, 90)) if ff.size else None,
-            "sem_calls_to_find": float(np.std(ff, ddof=1) / math.sqrt(ff.size)) if ff.size > 1 else None,
-            "mean_calls_spent": float(np.mean(self.spent)),
-            "median_calls_spent": float(np.median(self.spent)),
+            **calls_summary(self.found, self.first_found, self.spent),
             "mean_rounds": float(np.mean(self.rounds)),
             "mean_calls_to_find_over_sqrtN": float(np.mean(ff)) / math.sqrt(self.N) if ff.size else None,
             "wall_time_s": self.wall_time_s,

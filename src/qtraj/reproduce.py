@@ -33,6 +33,7 @@ from . import __version__
 from .classical import exhaustive, hybrid, random_search
 from .durr_hoyer import (
     DHStatistics,
+    calls_summary,
     dh_budget,
     dh_statistics,
     quantum_hybrid,
@@ -178,17 +179,10 @@ def _dh_summary(st: DHStatistics, paper_formula: float | None = None) -> dict[st
 
 def _stage_stats(results: list[Any], N: float, found_key: Callable[[Any], bool],
                  to_find: Callable[[Any], float], paper_formula: float | None) -> dict[str, Any]:
-    found = np.array([found_key(r) for r in results], dtype=bool)
-    ff = np.array([to_find(r) for r in results], dtype=float)[found]
-    spent = np.array([r.oracle_calls for r in results], dtype=float)
     return {
-        "N": N, "backend": "ideal", "seeds": len(results), "fraction_found": float(np.mean(found)),
-        "found": int(found.sum()),
-        "mean_calls_to_find": float(np.mean(ff)) if ff.size else None,
-        "median_calls_to_find": float(np.median(ff)) if ff.size else None,
-        "p90_calls_to_find": float(np.percentile(ff, 90)) if ff.size else None,
-        "sem_calls_to_find": float(np.std(ff, ddof=1) / math.sqrt(ff.size)) if ff.size > 1 else None,
-        "mean_calls_spent": float(np.mean(spent)), "median_calls_spent": float(np.median(spent)),
+        "N": N, "backend": "ideal", "seeds": len(results),
+        **calls_summary([found_key(r) for r in results], [to_find(r) for r in results],
+                        [r.oracle_calls for r in results]),
         "mean_nfev": float(np.mean([r.nfev for r in results])),
         "paper_formula": paper_formula,
         "time": _spread([r.fun for r in results]),
