@@ -31,6 +31,10 @@ CLI, plotting) uses a capability only through that declaration:
     :meth:`Problem.reference` gives the continuous optimum.
 ``"figures"``
     :meth:`Problem.plot` saves the family's figures of a state.
+``"arithmetic"``
+    :meth:`Problem.reversible_cost` builds the circuit that computes the cost from the
+    index register in fixed point (:class:`qtraj.reversible.ReversibleCost`): the
+    arithmetic oracle, no classical table.
 
 :class:`SearchDefaults` holds what a preset records about the paper's own procedure
 (Example F's refinement windows, the sample counts): method parameters that default to
@@ -87,7 +91,7 @@ class Term:
 
 
 #: every capability name a problem may declare
-CAPABILITIES = frozenset({"separable", "exact", "branch-and-bound", "reference", "figures"})
+CAPABILITIES = frozenset({"separable", "exact", "branch-and-bound", "reference", "figures", "arithmetic"})
 
 
 @dataclass(frozen=True)
@@ -213,6 +217,11 @@ class Problem(abc.ABC):
     def branch_and_bound(self, **options: Any) -> SearchResult:
         """A certified branch and bound over the grid (capability ``"branch-and-bound"``)."""
         raise NotImplementedError(f"{self.name}: no branch and bound (capability 'branch-and-bound')")
+
+    def reversible_cost(self, **options: Any) -> Any:
+        """The cost as a reversible fixed-point circuit (capability ``"arithmetic"``): a
+        :class:`qtraj.reversible.ReversibleCost`. Families without one raise ``ValueError`` saying why."""
+        raise ValueError(f"{self.name}: no reversible (arithmetic) cost for {type(self).__name__} (capability 'arithmetic')")
 
     def plot(self, values: Any, path: str | os.PathLike[str]) -> list[Path]:
         """Save the family's figures of the state ``values`` as PNG files (capability ``"figures"``)."""
