@@ -25,12 +25,13 @@ from .gates import (
     Square,
     SquareRoot,
     Subtract,
+    mcx_ladder,
     ripple_add,
 )
 from .permutation import PermutationProgram, compile_permutation, simulate, simulate_many
 
 __all__ = [
     "Absolute", "Add", "AddConstant", "Compare", "CompareConstant", "Divide", "Multiply", "PermutationProgram",
-    "ReversibleCost", "Square", "SquareRoot", "Subtract", "compile_permutation", "ripple_add", "simulate",
+    "ReversibleCost", "Square", "SquareRoot", "Subtract", "compile_permutation", "mcx_ladder", "ripple_add", "simulate",
     "simulate_many",
 ]

@@ -43,10 +43,13 @@ from .._validation import check_int
 
 __all__ = [
     "Absolute", "Add", "AddConstant", "Compare", "CompareConstant", "Divide", "Multiply", "Square",
-    "SquareRoot", "Subtract", "ripple_add",
+    "SquareRoot", "Subtract", "mcx_ladder", "ripple_add",
 ]
 
 Wires = Sequence[Any]
+
+#: the names of this module's gates (a gate is fixed by its name and parameters)
+GATE_NAMES = frozenset({"add_const", "add", "sub", "mul", "square", "abs", "less", "less_const", "div", "isqrt"})
 
 
 # ------------------------------------------------------------------ primitives (on wires)
@@ -83,6 +86,36 @@ def ripple_add(qc: QuantumCircuit, a: Wires, b: Wires, help_: Any, cout: Any | N
         qc.cx(carries[w - 1], b[w - 1])
     for i in reversed(range(top)):
         _uma(qc, carries[i], b[i], a[i])
+
+
+def mcx_ladder(qc: QuantumCircuit, controls: Wires, target: Any, ancillas: Wires, open_controls: bool = False) -> None:
+    """Append ``target ^= AND(controls)`` (of their complements with ``open_controls``) as a
+    Toffoli ladder: ``k`` controls use ``k - 2`` clean ``ancillas`` (returned clean) and
+    ``2k - 3`` Toffolis, so the circuit stays X, CX, CCX (Qiskit's MCX synthesis without
+    ancillas brings in T gates)."""
+    k = len(controls)
+    if open_controls:
+        for c in controls:
+            qc.x(c)
+    if k == 0:
+        qc.x(target)
+    elif k == 1:
+        qc.cx(controls[0], target)
+    elif k == 2:
+        qc.ccx(controls[0], controls[1], target)
+    else:
+        if len(ancillas) < k - 2:
+            raise ValueError(f"ancillas: {k} controls need {k - 2} clean ancillas, got {len(ancillas)}")
+        chain = [controls[0], *ancillas[: k - 2]]
+        steps = [(chain[i], controls[i + 1], chain[i + 1]) for i in range(k - 2)]
+        for a, b, t in steps:
+            qc.ccx(a, b, t)
+        qc.ccx(chain[k - 2], controls[k - 1], target)
+        for a, b, t in reversed(steps):
+            qc.ccx(a, b, t)
+    if open_controls:
+        for c in controls:
+            qc.x(c)
 
 
 def _less_than(qc: QuantumCircuit, a: Wires, b: Wires, flag: Any, help_: Any) -> None:

@@ -58,8 +58,23 @@ class PermutationProgram:
         return bits
 
 
-def _flatten(circuit: Any, wires: Sequence[int], out: list[tuple[tuple[int, ...], tuple[int, ...], int]],
-             top: str | None = None) -> None:
+_Op = tuple[tuple[int, ...], tuple[int, ...], int]
+
+
+def _cache_key(op: Any) -> tuple[Any, ...] | None:
+    """Gates of :mod:`.gates` (and their inverses) are fixed by name and parameters: flatten each once."""
+    from .gates import GATE_NAMES
+
+    name = op.name[:-3] if op.name.endswith("_dg") else op.name
+    if name not in GATE_NAMES:
+        return None
+    return (op.name, op.num_qubits, tuple(int(p) for p in op.params))
+
+
+def _flatten(circuit: Any, wires: Sequence[int], out: list[_Op], top: str | None = None,
+             cache: dict[tuple[Any, ...], list[_Op]] | None = None) -> None:
+    if cache is None:
+        cache = {}
     for inst in circuit.data:
         op = inst.operation
         qs = [wires[circuit.find_bit(q).index] for q in inst.qubits]
@@ -79,10 +94,20 @@ def _flatten(circuit: Any, wires: Sequence[int], out: list[tuple[tuple[int, ...]
             a, b = qs
             out.extend([((a,), (1,), b), ((b,), (1,), a), ((a,), (1,), b)])
             continue
+        key = _cache_key(op)
+        if key is not None and key in cache:
+            out.extend((tuple(qs[c] for c in cs), vs, qs[t]) for cs, vs, t in cache[key])
+            continue
         definition = op.definition
         if definition is None or name in _NOT_PERMUTATIONS:
             raise ValueError(f"circuit: gate {outer!r} is not a permutation of basis states (X, CX, CCX, MCX, SWAP)")
-        _flatten(definition, qs, out, outer)
+        if key is None:
+            _flatten(definition, qs, out, outer, cache)
+        else:
+            local: list[tuple[tuple[int, ...], tuple[int, ...], int]] = []
+            _flatten(definition, list(range(op.num_qubits)), local, outer, cache)
+            cache[key] = local
+            out.extend((tuple(qs[c] for c in cs), vs, qs[t]) for cs, vs, t in local)
 
 
 def compile_permutation(circuit: Any) -> PermutationProgram:

@@ -341,6 +341,7 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
     checks that its finalists include every state within ``batch_rtol`` of the best.
     """
 
+    capabilities = frozenset({"reference", "figures", "arithmetic"})
     exhaustive_rate = 8e6
     parallel_inside = True
     # measured: <= 3e-10 relative for states within 1 % of the optimum at 32 nodes
@@ -387,6 +388,17 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
 
     def path(self, values: Sequence[float]) -> Chebyshev:
         return self.family.path(values)
+
+    def reversible_cost(self, fraction_bits: int | None = None, **options: Any) -> Any:
+        """The batch cost as a reversible fixed-point circuit (capability ``"arithmetic"``):
+        a :class:`~.arithmetic.BrachistochroneReversibleCost` (options: ``tolerance``,
+        ``cap_factor``; see :mod:`.arithmetic`)."""
+        from .arithmetic import BrachistochroneReversibleCost
+
+        unknown = set(options) - {"tolerance", "cap_factor"}
+        if unknown:
+            raise TypeError(f"reversible_cost: unknown option(s) {sorted(unknown)} (accepted: fraction_bits, tolerance, cap_factor)")
+        return BrachistochroneReversibleCost(self, fraction_bits, **options)
 
     def cost_values(self, values: np.ndarray) -> np.ndarray:
         v = np.asarray(values, dtype=float)
