@@ -201,6 +201,7 @@ def test_square_every_state(w):
     for i, o in zip(ins, run(g, ins, widths), strict=True):
         assert o == [i[0], i[0] ** 2, 0]
     check_inverse(g, ins, widths)
+    assert compile_permutation(circuit_of(g)).counts()["ccx"] == 2 * w * (w - 1)
 
 
 @pytest.mark.parametrize("w", [2, 3, 4, 5])
@@ -270,3 +271,37 @@ def test_gate_parameters_distinguish_gates():
     assert AddConstant(4, 3) != AddConstant(4, 5)
     assert AddConstant(4, 3, 1) == AddConstant(4, 3, 1)
     assert list(itertools.chain(Divide(3, 2).params)) == [3, 2]
+
+
+def test_program_to_circuit_and_inverse():
+    g = Divide(2, 2)
+    prog = compile_permutation(circuit_of(g))
+    flat = prog.to_circuit()
+    assert set(flat.count_ops()) <= {"x", "cx", "ccx"}
+    xs = list(range(0, 1 << g.num_qubits, 7))
+    ys = simulate_many(flat, xs)
+    assert ys == simulate_many(prog, xs)
+    assert simulate_many(prog.inverse(), ys) == xs
+
+
+def test_chain_order_shortens_a_scrambled_chain():
+    # a ripple-carry ladder on scrambled qubits: the order must bring the partners together
+    from qtraj.reversible import chain_order
+    from qtraj.reversible.gates import ripple_add
+
+    rng = np.random.default_rng(3)
+    n = 13
+    perm = [int(x) for x in rng.permutation(n)]
+    qc = QuantumCircuit(n)
+    ripple_add(qc, [perm[i] for i in range(6)], [perm[6 + i] for i in range(6)], perm[12])
+    prog = compile_permutation(qc)
+
+    def span(order):
+        pos = {q: i for i, q in enumerate(order)}
+        return sum(max(pos[q] for q in (*c, t)) - min(pos[q] for q in (*c, t)) for c, _, t in prog.ops if c)
+
+    order = chain_order(prog)
+    assert sorted(order) == list(range(n))
+    assert span(order) < span(list(range(n))) / 2
+    kept = chain_order(prog, fixed_prefix=3)
+    assert kept[:3] == [0, 1, 2] and sorted(kept) == list(range(n))

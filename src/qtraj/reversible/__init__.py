@@ -28,10 +28,10 @@ from .gates import (
     mcx_ladder,
     ripple_add,
 )
-from .permutation import PermutationProgram, compile_permutation, simulate, simulate_many
+from .permutation import PermutationProgram, chain_order, compile_permutation, simulate, simulate_many
 
 __all__ = [
     "Absolute", "Add", "AddConstant", "Compare", "CompareConstant", "Divide", "Multiply", "PermutationProgram",
-    "ReversibleCost", "Square", "SquareRoot", "Subtract", "compile_permutation", "mcx_ladder", "ripple_add", "simulate",
+    "ReversibleCost", "Square", "SquareRoot", "Subtract", "chain_order", "compile_permutation", "mcx_ladder", "ripple_add", "simulate",
     "simulate_many",
 ]

@@ -307,10 +307,13 @@ def _schoolbook(qc: QuantumCircuit, a: Wires, b: Wires, p: Wires, scratch: Wires
 
 
 class Square(_Reversible):
-    """``p = a^2`` (schoolbook on ``a x a``; ``a_j AND a_j`` is a CNOT), ``p`` promised ``0``.
+    """``p = a^2``, ``p`` promised ``0``: the schoolbook rows of ``a x a`` folded on the diagonal.
 
     Qubits: ``a`` (``width``, unchanged), ``p`` (``2 width``), clean work: ``scratch`` (``width``),
-    ``help`` (1)."""
+    ``help`` (1). ``a^2 = sum_j a_j 4^j + sum_j a_j (a mod 2^j) 2^(j+1)``: the diagonal bit by a
+    CNOT, then row ``j`` (``j`` Toffoli-copies of ``a_i AND a_j``, ``i < j``) added at bit ``j + 1``
+    with the carry into bit ``2j + 1``, still 0 since ``p = (a mod 2^j)^2 < 4^j`` before the row:
+    ``2 w (w - 1)`` Toffolis, half of ``Multiply(w, w)``."""
 
     def __init__(self, width: int, label: str | None = None):
         self.width = check_int("width", width, 1)
@@ -323,7 +326,16 @@ class Square(_Reversible):
     def _build(self, qc: QuantumCircuit, q: list[Any]) -> None:
         w = self.width
         a, p = q[:w], q[w : 3 * w]
-        _schoolbook(qc, a, a, p, q[3 * w : 4 * w], q[4 * w])
+        scratch, help_ = q[3 * w : 4 * w], q[4 * w]
+        # a^2 = sum_j a_j 4^j + sum_j a_j (a mod 2^j) 2^(j+1); before row j, p = (a mod 2^j)^2 < 4^j
+        qc.cx(a[0], p[0])
+        for j in range(1, w):
+            qc.cx(a[j], p[2 * j])  # p < 4^j: bit 2j is free
+            for i in range(j):
+                qc.ccx(a[i], a[j], scratch[i])
+            ripple_add(qc, scratch[:j], p[j + 1 : 2 * j + 1], help_, cout=p[2 * j + 1])
+            for i in range(j):
+                qc.ccx(a[i], a[j], scratch[i])
 
 
 class Absolute(_Reversible):

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["PermutationProgram", "compile_permutation", "simulate", "simulate_many"]
+__all__ = ["PermutationProgram", "chain_order", "compile_permutation", "simulate", "simulate_many"]
 
 _SKIP = frozenset({"barrier", "id", "delay", "global_phase"})
 _NOT_PERMUTATIONS = frozenset({"h", "u", "u1", "u2", "u3", "p", "rx", "ry", "rz", "s", "sdg", "t", "tdg", "sx", "sxdg",
@@ -41,6 +41,33 @@ class PermutationProgram:
         for c, _, _ in self.ops:
             out[("x", "cx", "ccx")[len(c)] if len(c) < 3 else "mcx"] += 1
         return out
+
+    def to_circuit(self) -> Any:
+        """The program as a flat ``QuantumCircuit`` of ``x``, ``cx``, ``ccx`` and ``mcx`` (open
+        controls as X gates around), no composite gates: what a simulator runs without transpiling."""
+        from qiskit import QuantumCircuit
+        from qiskit.circuit.library import MCXGate
+
+        qc = QuantumCircuit(self.num_qubits)
+        for ctrls, vals, t in self.ops:
+            opened = [c for c, v in zip(ctrls, vals, strict=True) if not v]
+            for c in opened:
+                qc.x(c)
+            if not ctrls:
+                qc.x(t)
+            elif len(ctrls) == 1:
+                qc.cx(ctrls[0], t)
+            elif len(ctrls) == 2:
+                qc.ccx(ctrls[0], ctrls[1], t)
+            else:
+                qc.append(MCXGate(len(ctrls)), [*ctrls, t])
+            for c in opened:
+                qc.x(c)
+        return qc
+
+    def inverse(self) -> PermutationProgram:
+        """The inverse permutation (the gates in reverse order: each is its own inverse)."""
+        return PermutationProgram(self.num_qubits, tuple(reversed(self.ops)))
 
     def run(self, bits: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
         """Apply to a boolean matrix ``(batch, num_qubits)`` in place; returns it."""
@@ -146,3 +173,77 @@ def simulate_many(circuit: Any, states: Iterable[int]) -> list[int]:
 def simulate(circuit: Any, state: int) -> int:
     """The basis state (a little-endian integer) that ``circuit`` maps ``state`` to."""
     return simulate_many(circuit, [state])[0]
+
+
+def _span_cost(tuples: npt.NDArray[np.int64], weights: npt.NDArray[np.float64], pos: npt.NDArray[np.int64]) -> float:
+    p = pos[tuples]
+    return float(weights @ (p.max(axis=1) - p.min(axis=1)))
+
+
+def chain_order(circuit: Any, *, fixed_prefix: int = 0, sweeps: int = 3) -> list[int]:
+    """A qubit order for a matrix-product-state simulator: ``order[i]`` is the circuit qubit to
+    place at chain position ``i``, chosen to make the summed span of the gates small (a
+    non-adjacent gate costs the simulator swaps along the chain, each an SVD at the bond
+    dimension there).
+
+    Spectral ordering (the Fiedler vector of the weighted qubit-interaction graph), then
+    ``sweeps`` passes that move each qubit to the position that lowers the summed span most.
+    ``fixed_prefix``: that many leading qubits keep their positions (e.g. an index register
+    a caller wants first). Deterministic. ``circuit``: a ``QuantumCircuit`` or a
+    :class:`PermutationProgram`.
+    """
+    prog = _as_program(circuit)
+    n = prog.num_qubits
+    if n <= 2:
+        return list(range(n))
+    rows: dict[tuple[int, ...], int] = {}
+    for c, _, t in prog.ops:
+        qs = tuple(sorted((*c, t)))
+        if len(qs) > 1:
+            rows[qs] = rows.get(qs, 0) + 1
+    if not rows:
+        return list(range(n))
+    width = max(len(k) for k in rows)
+    tuples = np.array([list(k) + [k[0]] * (width - len(k)) for k in rows], dtype=np.int64)
+    weights = np.array(list(rows.values()), dtype=float)
+    A = np.zeros((n, n))
+    for k, w in rows.items():
+        for i in range(len(k)):
+            for j in range(i + 1, len(k)):
+                A[k[i], k[j]] += w
+                A[k[j], k[i]] += w
+    free = list(range(fixed_prefix, n))
+    sub = A[np.ix_(free, free)]
+    lap = np.diag(sub.sum(axis=1)) - sub
+    _, vecs = np.linalg.eigh(lap + 1e-9 * np.eye(len(free)))
+    fiedler = vecs[:, 1] if len(free) > 1 else np.zeros(len(free))
+    # pull toward the fixed prefix: the end of the Fiedler ordering that talks to it more goes first
+    order_free = [free[i] for i in np.lexsort((np.arange(len(free)), fiedler))]
+    if fixed_prefix:
+        pull = A[:fixed_prefix].sum(axis=0)
+        half = len(order_free) // 2
+        if pull[order_free[half:]].sum() > pull[order_free[:half]].sum():
+            order_free.reverse()
+    order = list(range(fixed_prefix)) + order_free
+    pos = np.empty(n, dtype=np.int64)
+    pos[order] = np.arange(n)
+    best = _span_cost(tuples, weights, pos)
+    for _ in range(sweeps):
+        improved = False
+        for q in order_free:
+            cur = order.index(q)
+            rest = order[:cur] + order[cur + 1 :]
+            best_here, best_at = best, cur
+            for at in range(fixed_prefix, n):
+                trial = rest[:at] + [q] + rest[at:]
+                pos[trial] = np.arange(n)
+                c = _span_cost(tuples, weights, pos)
+                if c < best_here - 1e-9:
+                    best_here, best_at = c, at
+            order = rest[:best_at] + [q] + rest[best_at:]
+            pos[order] = np.arange(n)
+            if best_here < best - 1e-9:
+                best, improved = best_here, True
+        if not improved:
+            break
+    return order
