@@ -28,7 +28,13 @@ from .gates import (
     mcx_ladder,
     ripple_add,
 )
-from .permutation import PermutationProgram, chain_order, compile_permutation, simulate, simulate_many
+from .permutation import (
+    PermutationProgram,
+    chain_order,
+    compile_permutation,
+    simulate,
+    simulate_many,
+)
 
 __all__ = [
     "Absolute", "Add", "AddConstant", "Compare", "CompareConstant", "Divide", "Multiply", "PermutationProgram",

@@ -237,9 +237,9 @@ def chain_order(circuit: Any, *, fixed_prefix: int = 0, sweeps: int = 3) -> list
             for at in range(fixed_prefix, n):
                 trial = rest[:at] + [q] + rest[at:]
                 pos[trial] = np.arange(n)
-                c = _span_cost(tuples, weights, pos)
-                if c < best_here - 1e-9:
-                    best_here, best_at = c, at
+                cost = _span_cost(tuples, weights, pos)
+                if cost < best_here - 1e-9:
+                    best_here, best_at = cost, at
             order = rest[:best_at] + [q] + rest[best_at:]
             pos[order] = np.arange(n)
             if best_here < best - 1e-9:
