@@ -392,6 +392,16 @@ class BrachistochroneReversibleCost:
         mcx_ladder(qc, reg["bad"], reg["valid"][0], sc, open_controls=True)
         return qc
 
+    def mps_order(self, sweeps: int = 2) -> list[int]:
+        """A qubit order for Aer's matrix-product-state method (``order[i]``: the qubit of
+        :meth:`compute` to place at chain position ``i``): :func:`qtraj.reversible.chain_order`
+        on this circuit. The circuit keeps the contract's register order; a simulator run
+        relabels its qubits by this order (measured: 1.4x faster per gate on paper-A L4 than the
+        register order; README, "Reversible arithmetic")."""
+        from ...reversible import chain_order, compile_permutation
+
+        return chain_order(compile_permutation(self._circuit), sweeps=sweeps)
+
     def info(self) -> Mapping[str, Any]:
         return {
             "family": "polynomial brachistochrone (T = sum_q W_q sqrt((1 + D_q^2) / Q_q))",
