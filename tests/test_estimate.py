@@ -14,24 +14,25 @@ from qiskit.synthesis import gridsynth_rz
 
 import qtraj
 from qtraj.cli import main
-from qtraj.quantum import grover_iterate, problem_cost, resources, table_cost, threshold_oracle
-from qtraj.quantum.estimate import (
-    NO_ARITHMETIC,
-    _circuit_block,
-    _distinct_two,
-    _exact_chain,
-    _finalists,
-    _generic_chain,
-    _layout_blocks,
-    _prep_counts,
-    _transpile0,
+from qtraj.estimation import (
     arithmetic_oracle,
-    arithmetic_precision,
     cost_against_n,
     crossover,
     estimate_resources,
     measure_classical,
+)
+from qtraj.estimation.classical_time import distinct_two, finalists
+from qtraj.problems.moon.model import NO_ARITHMETIC
+from qtraj.quantum import grover_iterate, problem_cost, resources, table_cost, threshold_oracle
+from qtraj.quantum.counts import (
+    _circuit_block,
+    _exact_chain,
+    _generic_chain,
+    _layout_blocks,
+    _transpile0,
+    arithmetic_precision,
     oracle_counts,
+    prep_counts,
 )
 from qtraj.quantum.ft_model import FaultTolerantModel, rotation_class, t_per_rotation
 from qtraj.quantum.layout import ProductLayout
@@ -72,7 +73,7 @@ def test_formula_counts_equal_the_transpiled_circuit(name, over, family):
 
 def test_closed_forms_of_the_skeleton():
     """The inverse QFT's and the H layer's counts in the module docstring."""
-    from qtraj.quantum.estimate import _qft_blocks
+    from qtraj.quantum.counts import _qft_blocks
 
     for m in range(2, 9):
         inv, fwd = _qft_blocks(m, range(m))
@@ -117,7 +118,7 @@ def test_generic_counts_bound_the_exact_ones():
 def test_state_preparation_counts_per_register():
     p = qtraj.get_problem("paper-A", levels=(5, 6, 3, 4))
     _, prep = _layout_blocks(ProductLayout(p.space), 0)
-    assert _prep_counts(p.space.levels) == prep.counts
+    assert prep_counts(p.space.levels) == prep.counts
 
 
 def _clifford_t(t, eps):
@@ -178,13 +179,12 @@ def test_t_per_rotation_follows_ross_selinger():
 # ------------------------------------------------------------ the arithmetic oracle
 @pytest.mark.parametrize("name,over", [("paper-A", {"levels": 11}), ("paper-G", {"levels": 21}), ("paper-D3", {})])
 def test_arithmetic_precision_is_the_smallest_width_that_separates_the_best_two(name, over):
-    from qtraj.quantum.estimate import _arith_model
-
     p = qtraj.get_problem(name, **over)
     res = measure_classical(p)
     assert res["measured"] and res["time_s"] > 0
-    two = _distinct_two(_finalists(p, res["result"]))
-    model = _arith_model(p)
+    two = distinct_two(finalists(p, res["result"]))
+    assert p.supports("arithmetic")
+    model = p.arithmetic_model()
     for d in two:  # the modelled arithmetic is the batch cost
         assert model.float_cost(d) == pytest.approx(p.cost([int(p.space.index(np.array(d)))])[0], rel=1e-12)
     pr = arithmetic_precision(p, two)
@@ -208,24 +208,19 @@ def test_arithmetic_precision_is_the_smallest_width_that_separates_the_best_two(
 
 
 def test_arithmetic_primitives():
-    from qtraj.quantum.estimate import (
-        _toff_add,
-        _toff_const_mult,
-        _toff_div,
-        _toff_mult,
-        _toff_sqrt,
-    )
+    from qtraj.reversible.model import toff_add, toff_const_mult, toff_div, toff_mult, toff_sqrt
 
-    assert _toff_add(32) == 31 and _toff_add(1) == 0
-    assert _toff_mult(8, 8) == 8 * 15
-    assert _toff_const_mult(10, 0b1011) == 2 * 9 and _toff_const_mult(10, 0b1000) == 0
-    assert _toff_div(16) == 16 * 15 and _toff_sqrt(16) == 16 * 19 // 2
+    assert toff_add(32) == 31 and toff_add(1) == 0
+    assert toff_mult(8, 8) == 8 * 15
+    assert toff_const_mult(10, 0b1011) == 2 * 9 and toff_const_mult(10, 0b1000) == 0
+    assert toff_div(16) == 16 * 15 and toff_sqrt(16) == 16 * 19 // 2
 
 
 def test_families_without_a_model_say_why():
     est = estimate_resources(qtraj.get_problem("paper-moon", levels=5), "arithmetic", classical=1.0)
     o = est.oracles["arithmetic"]
-    assert not o.available and "root" in o.reason and "MoonLanding" in NO_ARITHMETIC
+    assert not o.available and "root" in o.reason and NO_ARITHMETIC in o.reason
+    assert not qtraj.get_problem("paper-moon", levels=5).supports("arithmetic")
     est = estimate_resources(qtraj.get_problem("paper-A", levels=5), "separable", classical=1.0)
     assert not est.oracles["separable"].available
 
@@ -316,14 +311,21 @@ def test_cost_against_n_and_crossover():
     ar = est.oracles["arithmetic"].details
     ref = {"word_bits": ar["word_bits"], "fraction_bits": ar["fraction_bits"], "levels": 101}
     rate = est.classical["states_per_s"]
-    pt = cost_against_n("paper-G", [101], calls_ref=est.calls, classical_rate=rate, arith_ref=ref)[0]
+    base = qtraj.get_problem("paper-G")
+
+    def factory(L):
+        return qtraj.get_problem("paper-G", levels=L)
+
+    pt = cost_against_n(factory, [101], reference=base, calls_ref=est.calls, classical_rate=rate, arith_ref=ref)[0]
     assert pt.classical_s == pytest.approx(0.05)
     # at the preset's grid the scan reproduces the estimate (up to the fitted T per rotation)
     assert pt.quantum_s["arithmetic"]["spent"] == pytest.approx(est.oracles["arithmetic"].wall_time["spent"]["wall_time_s"], rel=0.02)
-    c = crossover("paper-G", "arithmetic", calls_ref=est.calls, classical_rate=rate, arith_ref=ref)
+    c = crossover(factory, "arithmetic", reference=base, calls_ref=est.calls, classical_rate=rate, arith_ref=ref)
     assert c["N"] is not None and c["N"] > 1e12
     assert c["quantum_s"] <= c["classical_s"]
-    assert crossover("paper-G", "table", calls_ref=est.calls, classical_rate=rate)["N"] is None
+    assert crossover(factory, "table", reference=base, calls_ref=est.calls, classical_rate=rate)["N"] is None
+    with pytest.raises(TypeError, match="factory: expected a callable"):
+        cost_against_n("paper-G", [101], reference=base, calls_ref=est.calls, classical_rate=rate)
 
 
 def test_depth_increment_per_iterate_is_the_transpiled_one():

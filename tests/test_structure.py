@@ -3,8 +3,10 @@
 * every submodule imported first, in a fresh interpreter, leaves every method of the
   method table working (import order never matters);
 * no module imports (at module level or inside a function) a module above it in the data
-  flow space -> result -> problems -> classical | quantum -> methods -> plotting ->
+  flow space -> result -> problems -> classical | quantum -> estimation | methods -> plotting ->
   reproduce -> cli, and problem families never import the registry that collects them;
+* no module of ``qtraj.quantum`` imports ``qtraj.classical`` or a concrete problem family
+  (generic code reaches a family only through its declared capabilities);
 * no attribute of a package shadows one of its submodules.
 """
 
@@ -29,7 +31,8 @@ MODULES = sorted(m.name for m in pkgutil.walk_packages(qtraj.__path__, "qtraj.")
 RANKS = [
     ("qtraj._validation", 0), ("qtraj._cluster", 0), ("qtraj._io", 0), ("qtraj._interrupt", 0), ("qtraj._limits", 0),
     ("qtraj.space", 1), ("qtraj.result", 2), ("qtraj.reversible", 2), ("qtraj.problems", 3),
-    ("qtraj._two_stage", 4), ("qtraj.classical", 5), ("qtraj.quantum", 6), ("qtraj.methods", 7), ("qtraj.polish", 7),
+    ("qtraj._two_stage", 4), ("qtraj.classical", 5), ("qtraj.quantum", 6), ("qtraj.estimation", 7),
+    ("qtraj.methods", 7), ("qtraj.polish", 7),
     ("qtraj.plotting", 8), ("qtraj.reproduce", 9), ("qtraj.cli", 10), ("qtraj.__main__", 11),
 ]
 
@@ -123,6 +126,25 @@ def test_no_module_imports_a_module_above_it():
             if module.startswith("qtraj.classical") and target.startswith("qtraj.quantum"):
                 problems.append(f"{module} imports {target}")
     assert not problems, problems
+
+
+def test_quantum_imports_neither_classical_nor_a_family():
+    """``qtraj.quantum`` sees problems only through ``qtraj.problems.base``: no ``qtraj.classical``, no
+    ``qtraj.problems.<family>`` nor the package that re-exports the families. The registry is allowed:
+    decoding and the reference circuits rebuild a problem from the preset name a layout JSON records,
+    by name, never by family."""
+    allowed = {"qtraj.problems.base", "qtraj.problems.registry"}
+    quantum = [m for m in MODULES if m.startswith("qtraj.quantum")]
+    assert len(quantum) > 10
+    problems = []
+    for module in quantum:
+        for target in _imports(Path(importlib.util.find_spec(module).origin), module):
+            if target.startswith("qtraj.classical") or (target.startswith("qtraj.problems") and target not in allowed):
+                problems.append(f"{module} imports {target}")
+    assert not problems, problems
+    # the check sees what it must: a family module and the estimate do import these
+    assert "qtraj.classical" in _imports(Path(importlib.util.find_spec("qtraj.estimation.classical_time").origin),
+                                         "qtraj.estimation.classical_time")
 
 
 def test_no_module_registers_at_import_time():

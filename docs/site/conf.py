@@ -56,7 +56,9 @@ API_PAGES: list[tuple[str, list[str] | str]] = [
     ("qtraj.problems.qubo", []),
     ("qtraj.problems.custom", []),
     ("qtraj.classical", []),
+    ("qtraj.reversible", "*"),
     ("qtraj.quantum", "*"),
+    ("qtraj.estimation", "*"),
     ("qtraj.plotting", []),
     ("qtraj.reproduce", []),
 ]

@@ -9,7 +9,8 @@ The public API (everything re-exported here)::
 
 Subpackages, in the order data flows: :mod:`qtraj.space` (the N states) ->
 :mod:`qtraj.problems` (families, presets, bring your own) -> :mod:`qtraj.classical` |
-:mod:`qtraj.quantum` (circuits, samplers, Dürr–Høyer) -> :mod:`qtraj.result` ->
+:mod:`qtraj.quantum` (circuits, samplers, Dürr–Høyer) -> :mod:`qtraj.estimation` (what a quantum
+search costs, beside the classical one) -> :mod:`qtraj.result` ->
 :mod:`qtraj.methods` (the method table, ``solve``) -> :mod:`qtraj.plotting`,
 :mod:`qtraj.reproduce`, :mod:`qtraj.cli`. No function shadows a submodule.
 """
@@ -26,6 +27,7 @@ if TYPE_CHECKING:  # the names below load lazily (PEP 562): ``import qtraj`` its
         hybrid,
         random_search,
     )
+    from .estimation import estimate_resources
     from .methods import METHODS, Method, Option, solve
     from .problems import (
         CAPABILITIES,
@@ -65,7 +67,6 @@ if TYPE_CHECKING:  # the names below load lazily (PEP 562): ``import qtraj`` its
         dh_statistics,
         diffusion,
         durr_hoyer,
-        estimate_resources,
         export,
         grover_iterate,
         problem_cost,
@@ -81,15 +82,16 @@ if TYPE_CHECKING:  # the names below load lazily (PEP 562): ``import qtraj`` its
     from .space import SearchSpace
 
 #: the public submodules, importable as attributes of the package
-_SUBMODULES = frozenset({"space", "result", "problems", "classical", "quantum", "methods", "polish", "plotting",
-                         "reproduce", "cli"})
+_SUBMODULES = frozenset({"space", "result", "problems", "classical", "quantum", "estimation", "methods", "polish",
+                         "plotting", "reproduce", "cli"})
 
 #: public name -> the submodule that defines it (imported on first use)
 _LAZY: dict[str, str] = {
     **dict.fromkeys(['ExhaustiveTooLarge', 'dynamic_programming', 'exhaustive', 'hybrid', 'random_search'], "classical"),
     **dict.fromkeys(['METHODS', 'Method', 'Option', 'solve'], "methods"),
     **dict.fromkeys(['CAPABILITIES', 'PRESETS', 'Brachistochrone', 'Cycloid', 'GridProblem', 'Isoperimetric', 'IsoperimetricLagrange', 'MoonLanding', 'MoonPhysics', 'PaperRecord', 'PiecewiseLinearBrachistochrone', 'PolynomialBrachistochrone', 'Preset', 'Problem', 'QUBOProblem', 'SearchDefaults', 'Semicircle', 'Term', 'coefficient_family', 'get_problem', 'lagrange_family', 'list_presets', 'tabulate_term'], "problems"),
-    **dict.fromkeys(['DHRun', 'DHStatistics', 'DiffusionGate', 'FaultTolerantModel', 'GroverIterateGate', 'IdealBackend', 'RankBackend', 'ThresholdOracleGate', 'dh_budget', 'dh_statistics', 'diffusion', 'durr_hoyer', 'estimate_resources', 'export', 'grover_iterate', 'problem_cost', 'quantum_hybrid', 'quantum_random', 'rank_model_statistics', 'resources', 'search_circuit', 'state_preparation', 'threshold_oracle'], "quantum"),
+    **dict.fromkeys(['DHRun', 'DHStatistics', 'DiffusionGate', 'FaultTolerantModel', 'GroverIterateGate', 'IdealBackend', 'RankBackend', 'ThresholdOracleGate', 'dh_budget', 'dh_statistics', 'diffusion', 'durr_hoyer', 'export', 'grover_iterate', 'problem_cost', 'quantum_hybrid', 'quantum_random', 'rank_model_statistics', 'resources', 'search_circuit', 'state_preparation', 'threshold_oracle'], "quantum"),
+    **dict.fromkeys(['estimate_resources'], "estimation"),
     **dict.fromkeys(['SearchResult'], "result"),
     **dict.fromkeys(['SearchSpace'], "space"),
 }

@@ -481,8 +481,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def cmd_resources(args: argparse.Namespace) -> int:
+    from .estimation import estimate_resources
     from .problems.registry import get_problem
-    from .quantum.estimate import estimate_resources
     from .quantum.ft_model import FaultTolerantModel
 
     kw = {k: v for k, v in (("cycle_time_s", args.cycle_time), ("physical_error_rate", args.error_rate),

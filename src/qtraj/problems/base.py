@@ -34,7 +34,8 @@ CLI, plotting) uses a capability only through that declaration:
 ``"arithmetic"``
     :meth:`Problem.reversible_cost` builds the circuit that computes the cost from the
     index register in fixed point (:class:`qtraj.reversible.ReversibleCost`): the
-    arithmetic oracle, no classical table.
+    arithmetic oracle, no classical table; :meth:`Problem.arithmetic_model` prices it
+    (:class:`qtraj.reversible.model.ArithmeticModel`) where it is too large to build.
 
 :class:`SearchDefaults` holds what a preset records about the paper's own procedure
 (Example F's refinement windows, the sample counts): method parameters that default to
@@ -48,12 +49,15 @@ import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..result import SearchResult
 from ..space import SearchSpace
+
+if TYPE_CHECKING:
+    from ..reversible.model import ArithmeticModel
 
 
 @dataclass(frozen=True)
@@ -222,6 +226,12 @@ class Problem(abc.ABC):
         """The cost as a reversible fixed-point circuit (capability ``"arithmetic"``): a
         :class:`qtraj.reversible.ReversibleCost`. Families without one raise ``ValueError`` saying why."""
         raise ValueError(f"{self.name}: no reversible (arithmetic) cost for {type(self).__name__} (capability 'arithmetic')")
+
+    def arithmetic_model(self) -> ArithmeticModel:
+        """The cost model of this problem's reversible oracle (capability ``"arithmetic"``): a
+        :class:`qtraj.reversible.model.ArithmeticModel` (Toffolis per call, the fixed-point width).
+        Families without one raise ``ValueError`` saying why."""
+        raise ValueError(f"{self.name}: no arithmetic cost model for {type(self).__name__} (capability 'arithmetic')")
 
     def plot(self, values: Any, path: str | os.PathLike[str]) -> list[Path]:
         """Save the family's figures of the state ``values`` as PNG files (capability ``"figures"``)."""

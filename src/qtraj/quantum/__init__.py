@@ -12,12 +12,13 @@ In the order data flows:
 * :mod:`.statistics`: many seeds on one instance;
 * :mod:`.qasm`: OpenQASM 2/3 (and qpy) export with a JSON layout;
 * :mod:`.decode`: measured counts from any stack -> states, node values, costs;
-* :mod:`.estimate`, :mod:`.ft_model`: what a search costs on a fault-tolerant machine.
+* :mod:`.counts`, :mod:`.ft_model`: gate counts of the oracles without building them, and what a
+  circuit costs on a fault-tolerant machine (the estimate itself is :mod:`qtraj.estimation`).
 """
 
+from .counts import GateCounts
 from .decode import Decoded, decode_counts
 from .encoding import QuantizedCost, problem_cost, separable_cost, table_cost
-from .estimate import GateCounts, OracleEstimate, ResourceEstimate, estimate_resources
 from .ft_model import FaultTolerantModel, FTTime
 from .grover import (
     BASIS_GATES,
@@ -79,5 +80,5 @@ __all__ = [
     "DIALECTS", "THRESHOLD_RULE", "bind_threshold", "export_qpy", "load_qpy", "Decoded", "decode_counts",
     "AerBackend", "IdealBackend", "QiskitBackend", "QuantumBackend", "RankBackend",
     "DHStatistics", "calls_summary", "dh_statistics", "rank_model_statistics",
-    "estimate_resources", "ResourceEstimate", "OracleEstimate", "GateCounts", "FaultTolerantModel", "FTTime",
+    "GateCounts", "FaultTolerantModel", "FTTime",
 ]

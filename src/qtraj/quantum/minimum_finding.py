@@ -63,7 +63,7 @@ AUTO_AER_QUBITS = 19
 _BACKEND_NAMES = ("aer", "ideal", "generic", "auto")
 
 
-def dh_budget(N: int) -> float:
+def dh_budget(N: float) -> float:
     """The paper's stopping rule: ``22.5 sqrt(N) + 1.4 log2(N)^2`` Grover rotations."""
     return 22.5 * math.sqrt(N) + 1.4 * math.log2(N) ** 2 if N > 1 else 0.0
 

@@ -613,7 +613,7 @@ def _oracle_cost(o: Any) -> OracleCost:
 
 def _resource_inputs(name: str, sec: Sections, cfg: Config) -> dict[str, Any]:
     """Dürr–Høyer's calls, the classical time and the best state of one instance, from the measured sections."""
-    from ..quantum.estimate import measure_classical
+    from ..estimation import measure_classical
 
     p = get_problem(name)
     b, iso, moon = sec.brachistochrone, sec.isoperimetric, sec.moon
@@ -657,8 +657,14 @@ def _resource_inputs(name: str, sec: Sections, cfg: Config) -> dict[str, Any]:
     return {"problem": p, "calls": calls, "classical": cl, "reference": reference, "best": best}
 
 
+def _factory(name: str) -> Callable[[int], Problem]:
+    """The preset ``name`` refined to ``L`` values per variable (the scans' problem factory)."""
+    return lambda L: get_problem(name, levels=L)
+
+
 def _scan(name: str, label: str, small: Sequence[int], est: Any, cfg: Config, top: float) -> CostScan:
-    from ..quantum.estimate import arithmetic_precision, cost_against_n, measure_classical
+    from ..estimation import cost_against_n, measure_classical
+    from ..quantum.counts import arithmetic_precision
 
     p = get_problem(name)
     D = p.space.ndim
@@ -675,9 +681,9 @@ def _scan(name: str, label: str, small: Sequence[int], est: Any, cfg: Config, to
         meas_N.append(float(q.space.size))
         w = None
         if aref is not None and m["result"] is not None:
-            from ..quantum.estimate import _distinct_two, _finalists
+            from ..estimation.classical_time import distinct_two, finalists
 
-            two = _distinct_two(_finalists(q, m["result"]))
+            two = distinct_two(finalists(q, m["result"]))
             if two is not None:
                 w = int(arithmetic_precision(q, two)["word_bits"])
         meas_w.append(w)
@@ -688,7 +694,8 @@ def _scan(name: str, label: str, small: Sequence[int], est: Any, cfg: Config, to
     words: list[int | None] = []
     for L in levels:
         use = [f for f in fams if (f == "arithmetic" and aref is not None) or (f != "arithmetic" and L in table_levels)]
-        pt = cost_against_n(name, [L], calls_ref=est.calls, classical_rate=rate, families=use, arith_ref=aref)[0]
+        pt = cost_against_n(_factory(name), [L], reference=p, calls_ref=est.calls, classical_rate=rate, families=use,
+                            arith_ref=aref)[0]
         for f in fams:
             for k in ("to_find", "spent"):
                 v = pt.quantum_s.get(f)
@@ -702,7 +709,7 @@ def _scan(name: str, label: str, small: Sequence[int], est: Any, cfg: Config, to
 
 
 def _crossovers(name: str, est: Any, quick: bool = False) -> list[Crossover]:
-    from ..quantum.estimate import crossover
+    from ..estimation import crossover
 
     p = get_problem(name)
     D = p.space.ndim
@@ -718,8 +725,8 @@ def _crossovers(name: str, est: Any, quick: bool = False) -> list[Crossover]:
         if fam == "arithmetic":
             aref = {"word_bits": o.details["word_bits"], "fraction_bits": o.details["fraction_bits"], "levels": L0}
         for key in (("spent", "to_find") if fam == "arithmetic" and not quick else ("spent",)):
-            c = crossover(name, fam, calls_ref=est.calls, classical_rate=rate, arith_ref=aref, key=key,
-                          max_N=1e9 if fam == "separable" else 1e80)
+            c = crossover(_factory(name), fam, reference=p, calls_ref=est.calls, classical_rate=rate, arith_ref=aref,
+                          key=key, max_N=1e9 if fam == "separable" else 1e80)
             out.append(Crossover(preset=name, family=fam, key=key, N=c["N"], levels=c.get("levels"),
                                  quantum_s=c.get("quantum_s"), classical_s=c.get("classical_s"), reason=c["reason"]))
     return out
@@ -731,7 +738,7 @@ def compute_resources(cfg: Config, sec: Sections) -> ResourcesSection:
 
 
 def _resources(cfg: Config, log: _Log, sec: Sections) -> ResourcesSection:
-    from ..quantum.estimate import TABLE_NOTE, estimate_resources
+    from ..estimation import TABLE_NOTE, estimate_resources
     from ..quantum.ft_model import FaultTolerantModel
 
     model = FaultTolerantModel()

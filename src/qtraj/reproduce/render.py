@@ -443,7 +443,7 @@ def resources_section(r: Reproduction) -> str:
         "piecewise-linear brachistochrone has one) and **arithmetic** (a cost model of the oracle a fault-tolerant "
         "machine would run: the batch cost evaluated reversibly from the node registers in b-bit fixed point, b the "
         "smallest width at which the emulated arithmetic still ranks the grid's best two states apart; Toffoli costs of "
-        "adders, multipliers, dividers and square roots from the literature, cited in `qtraj.quantum.estimate`). The "
+        "adders, multipliers, dividers and square roots from the literature, cited in `qtraj.reversible.model`). The "
         "table and separable counts are exact formulas of the circuits qtraj builds (tested against the transpiled "
         "circuits of small instances); *formula, every parity* counts every Walsh coefficient as non-zero, an upper "
         "bound for the grids too large to tabulate. Per call is one Grover iterate (oracle and diffusion); a run is the "

@@ -41,6 +41,7 @@ from numpy.polynomial import Chebyshev
 from ...space import SearchSpace
 from .._quadrature import adaptive_gauss, gauss_legendre
 from ..base import PaperRecord, Problem, Term
+from .arithmetic_model import BrachistochroneArithmetic
 
 __all__ = [
     "Brachistochrone",
@@ -341,6 +342,8 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
     checks that its finalists include every state within ``batch_rtol`` of the best.
     """
 
+    #: the cycloid, figures, and the arithmetic oracle's cost model (:meth:`arithmetic_model`)
+    capabilities = frozenset({"reference", "figures", "arithmetic"})
     exhaustive_rate = 8e6
     parallel_inside = True
     # measured: <= 3e-10 relative for states within 1 % of the optimum at 32 nodes
@@ -384,6 +387,10 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
 
     def with_space(self, space: SearchSpace, name: str | None = None) -> PolynomialBrachistochrone:
         return PolynomialBrachistochrone(name or self.name, space, self.family, self.physics, None, self.quad_points)
+
+    def arithmetic_model(self) -> BrachistochroneArithmetic:
+        """The cost model of the reversible quadrature (capability ``"arithmetic"``; uniform grids only)."""
+        return BrachistochroneArithmetic(self)
 
     def path(self, values: Sequence[float]) -> Chebyshev:
         return self.family.path(values)

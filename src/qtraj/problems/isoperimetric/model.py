@@ -106,6 +106,7 @@ from ...space import SearchSpace
 from .._quadrature import adaptive_gauss, gauss_legendre
 from ..base import PaperRecord, Problem
 from ._kernels import _bern_nonneg, _bern_scratch, _iso_range, _iso_rows, _iso_topk
+from .arithmetic_model import IsoperimetricArithmetic
 
 __all__ = [
     "Isoperimetric",
@@ -234,8 +235,8 @@ class IsoperimetricLagrange(Problem):
         Gauss-Legendre nodes of the batch cost (default ``max(16, 2n + 8)``).
     """
 
-    #: certified branch and bound, the semicircle, figures (see :class:`~qtraj.problems.base.Problem`)
-    capabilities = frozenset({"branch-and-bound", "reference", "figures"})
+    #: certified branch and bound, the semicircle, figures, the arithmetic oracle's cost model (see :class:`~qtraj.problems.base.Problem`)
+    capabilities = frozenset({"branch-and-bound", "reference", "figures", "arithmetic"})
     objective_name = "area"
     maximize = True
     #: states/s of the top-k kernel on 2 cores (paper-H: ~1e8 per core uncontended; conservative)
@@ -464,6 +465,10 @@ class IsoperimetricLagrange(Problem):
         from ._branch_and_bound import branch_and_bound
 
         return branch_and_bound(self, **options)
+
+    def arithmetic_model(self) -> IsoperimetricArithmetic:
+        """The cost model of the reversible area (capability ``"arithmetic"``; uniform grids starting at 0)."""
+        return IsoperimetricArithmetic(self)
 
     def plot(self, values: Any, path: str | os.PathLike[str]) -> list[Path]:
         """Save the curve of the state ``values`` against the semicircle as one PNG

@@ -28,7 +28,15 @@ from .exact import OPTIONS as _EXACT_OPTIONS
 from .exact import exact_search as _exact_search
 from .physics import PAPER_SWITCH_TIMES, FloatArray, MoonPhysics, _psi_np
 
-__all__ = ["MoonLanding", "Landing", "Trajectory"]
+__all__ = ["MoonLanding", "Landing", "Trajectory", "NO_ARITHMETIC"]
+
+#: why the moon landing has no arithmetic oracle (no reversible cost, no cost model)
+NO_ARITHMETIC = (
+    "the moon landing's cost is the touchdown time tau, the root of a transcendental landing equation "
+    "(exp and log1p of the burn) per control interval, found by a bracketed Newton iteration run to "
+    "convergence, and its feasibility needs a bisection for interior minima of the height and a choice "
+    "among the intervals; a reversible circuit must run a fixed worst-case number of every iteration for "
+    "every state, which qtraj's solver does not bound, so no Toffoli count follows from the construction")
 
 IntArray = npt.NDArray[np.int64]
 
@@ -285,6 +293,14 @@ class MoonLanding(Problem):
             raise ArgumentTypeError(
                 f"exact_search: unknown option(s) {sorted(unknown)}; accepted: {', '.join(_EXACT_OPTIONS)}")
         return _exact_search(self, strategy, progress=progress, finalists=finalists, seed_tau=seed_tau)
+
+    def arithmetic_model(self) -> Any:
+        """None: raises ``ValueError`` with :data:`NO_ARITHMETIC` (no capability ``"arithmetic"``)."""
+        raise ValueError(f"{self.name}: no arithmetic cost model for MoonLanding: {NO_ARITHMETIC}")
+
+    def reversible_cost(self, **options: Any) -> Any:
+        """None: raises ``ValueError`` with :data:`NO_ARITHMETIC` (no capability ``"arithmetic"``)."""
+        raise ValueError(f"{self.name}: no reversible (arithmetic) cost for MoonLanding: {NO_ARITHMETIC}")
 
     def plot(self, values: npt.ArrayLike | SearchResult, path: str | os.PathLike[str]) -> list[Path]:
         """The paper's four moon-landing figures (2 x 2 and one per figure); see :func:`.figures.plot_moon_landing`."""
