@@ -9,6 +9,8 @@ computes its own cost from the index register (``problems/<family>/arithmetic.py
 * :mod:`.gates`: the arithmetic gates (X, CX, CCX, MCX only; each a permutation of basis
   states): constant and register addition, subtraction, multiplication, squaring, absolute
   value, division, square root, comparison.
+* :mod:`.model`: the Toffoli formulas per operation and ``ArithmeticModel``, the cost model
+  that sizes an arithmetic oracle where its circuit is too large to build.
 * :mod:`.permutation`: a classical simulator of such circuits on basis states (bit arithmetic,
   vectorized over a batch of states), to check them on every basis state.
 """
