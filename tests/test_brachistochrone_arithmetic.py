@@ -41,7 +41,8 @@ def check_every_basis_state(problem, rc):
     assert set(k for k, v in prog.counts().items() if v) <= {"x", "cx", "ccx"}
     pairs = codes_and_digits(rc)
     outs = simulate_many(prog, [x for x, _ in pairs])
-    clean = [q for name in ("help", "scratch", "flag1", "flag2") for q in reg[name]]
+    # every point is uncomputed before the next: only the counter of failed checks is left
+    clean = [q for name in ("help", "scratch", "D", "sign", "flag1", "flag2", "Q", "N", "R", "S") for q in reg[name]]
     n_valid = 0
     for (x, d), o in zip(pairs, outs, strict=True):
         assert field(o, reg["index"]) == x
@@ -50,6 +51,7 @@ def check_every_basis_state(problem, rc):
         if not in_box:
             continue  # codes beyond levels are the generic oracle's business
         e = rc.emulate(d)
+        assert field(o, reg["bad"]) == rc.trace(d)["bad"]
         v = field(o, reg["valid"])
         assert v == int(e is not None), (d, v, e)
         if e is not None:

@@ -105,7 +105,9 @@ class BrachistochroneReversibleCost:
     where terms saturate, in cost scales. Registers, in qubit order: ``index``, ``cost``,
     ``valid``, then the workspace (``bad`` counter, ``help``, ``scratch``, ``D``, ``sign``,
     ``flag1``, ``flag2``, ``Q``, ``N`` (square, dividend and remainder), ``R`` (quotient and
-    radicand), ``S`` (root)).
+    radicand), ``S`` (root)). Every point is uncomputed before the next, so ``compute()`` leaves
+    the whole workspace at 0 except ``bad``, which holds the number of failed checks
+    (``trace(d)["bad"]``).
     """
 
     def __init__(self, problem: Any, fraction_bits: int | None = None, *, tolerance: float | None = None,
