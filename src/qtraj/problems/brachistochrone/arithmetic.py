@@ -398,8 +398,9 @@ class BrachistochroneReversibleCost:
         """A qubit order for Aer's matrix-product-state method (``order[i]``: the qubit of
         :meth:`compute` to place at chain position ``i``): :func:`qtraj.reversible.chain_order`
         on this circuit. The circuit keeps the contract's register order; a simulator run
-        relabels its qubits by this order (measured: 1.4x faster per gate on paper-A L4 than the
-        register order; README, "Reversible arithmetic")."""
+        relabels its qubits by this order (measured 1.4x faster per gate than the register order on
+        ``paper-A --levels 4 --nodes 2 --quad-points 4`` at 6 fraction bits; README, "Reversible
+        arithmetic")."""
         from ...reversible import chain_order, compile_permutation
 
         return chain_order(compile_permutation(self._circuit), sweeps=sweeps)
