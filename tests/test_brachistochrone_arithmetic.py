@@ -151,3 +151,13 @@ def test_threshold_int_is_one_rule():
 def test_families_without_a_circuit_refuse():
     with pytest.raises(ValueError, match="arithmetic"):
         get_problem("pwl-small", levels=3).reversible_cost()
+
+
+def test_mps_order_is_a_cached_permutation_and_digits_are_checked():
+    rc = get_problem("paper-A", levels=3, nodes=2, quad_points=4).reversible_cost(fraction_bits=3)
+    order = rc.mps_order(sweeps=1)
+    assert sorted(order) == list(range(rc.num_qubits)) and rc.mps_order(sweeps=1) == order
+    with pytest.raises(ValueError, match="digits"):
+        rc.emulate([4, 0])
+    with pytest.raises(ValueError, match="digits"):
+        rc.emulate([0])

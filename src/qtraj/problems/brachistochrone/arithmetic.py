@@ -196,6 +196,7 @@ class BrachistochroneReversibleCost:
         cmp_pad = max(2 * w - (self.wN - max(-a, 0) - self.wR) - self.wQ for a, w in self._cmp_w.items())
         self.wS = max(self.wD, self.wQ, self.wP, self.wc, self.wm, self.m + 2, self.wacc - self.m, cmp_pad, 2)
         self.Q_points = Qn
+        self._orders: dict[int, list[int]] = {}
 
     # ------------------------------------------------------------------ the specification
     def _bits(self, digits: Sequence[int]) -> list[int]:
@@ -204,8 +205,9 @@ class BrachistochroneReversibleCost:
         bits: list[int] = []
         for d, nb, L in zip(digits, self.index_bits, self.levels, strict=True):
             d = int(d)
-            if not 0 <= d < max(L, 1 << nb):
-                raise ValueError(f"digits: expected digits in [0, {L}), got {list(digits)}")
+            if not 0 <= d < max(L, 1 << nb):  # codes beyond levels are allowed: the circuit runs on them too
+                raise ValueError(f"digits: expected each digit in [0, max(levels, 2^bits)) = [0, {max(L, 1 << nb)}), "
+                                 f"got {list(digits)}")
             bits.extend((d >> j) & 1 for j in range(nb))
         return bits
 
@@ -403,7 +405,9 @@ class BrachistochroneReversibleCost:
         arithmetic")."""
         from ...reversible import chain_order, compile_permutation
 
-        return chain_order(compile_permutation(self._circuit), sweeps=sweeps)
+        if sweeps not in self._orders:
+            self._orders[sweeps] = chain_order(compile_permutation(self._circuit), sweeps=sweeps)
+        return list(self._orders[sweeps])
 
     def info(self) -> Mapping[str, Any]:
         return {
