@@ -187,7 +187,9 @@ class AddConstant(_Reversible):
 
     Qubits: ``controls`` (``num_controls``), ``x`` (``width``), clean work: ``scratch``
     (``width``), ``help`` (1), and with two or more controls ``and`` (1, the AND of the controls,
-    by one MCX computed and uncomputed). The constant is loaded into the scratch by X (no
+    by one MCX computed and uncomputed: a Toffoli for two controls; from three on, a transpiler
+    synthesizes Qiskit's MCX, with T gates, unless the caller ANDs the controls with
+    :func:`mcx_ladder` first). The constant is loaded into the scratch by X (no
     control) or CNOTs from the control, added by the ripple-carry adder on the bits from
     ``c``'s lowest set bit up, and unloaded: ``2 (w - t) - 2`` Toffolis, ``t`` the trailing zeros
     of ``c``. A negative ``c`` subtracts (``c mod 2^w``).
