@@ -15,28 +15,52 @@ computes its own cost from the index register (``problems/<family>/arithmetic.py
   vectorized over a batch of states), to check them on every basis state.
 """
 
+from typing import TYPE_CHECKING, Any
+
 from .cost import ReversibleCost
-from .gates import (
-    Absolute,
-    Add,
-    AddConstant,
-    Compare,
-    CompareConstant,
-    Divide,
-    Multiply,
-    Square,
-    SquareRoot,
-    Subtract,
-    mcx_ladder,
-    ripple_add,
-)
-from .permutation import (
-    PermutationProgram,
-    chain_order,
-    compile_permutation,
-    simulate,
-    simulate_many,
-)
+
+if TYPE_CHECKING:
+    from .gates import (
+        Absolute,
+        Add,
+        AddConstant,
+        Compare,
+        CompareConstant,
+        Divide,
+        Multiply,
+        Square,
+        SquareRoot,
+        Subtract,
+        mcx_ladder,
+        ripple_add,
+    )
+    from .permutation import (
+        PermutationProgram,
+        chain_order,
+        compile_permutation,
+        simulate,
+        simulate_many,
+    )
+
+#: names loaded on first use, so that importing the cost models (:mod:`.model`, which every
+#: family reaches) does not import Qiskit
+_LAZY = {
+    **{k: "gates" for k in ("Absolute", "Add", "AddConstant", "Compare", "CompareConstant", "Divide", "Multiply",
+                            "Square", "SquareRoot", "Subtract", "mcx_ladder", "ripple_add")},
+    **{k: "permutation" for k in ("PermutationProgram", "chain_order", "compile_permutation", "simulate",
+                                  "simulate_many")},
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "Absolute", "Add", "AddConstant", "Compare", "CompareConstant", "Divide", "Multiply", "PermutationProgram",
