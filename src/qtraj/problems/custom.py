@@ -317,7 +317,7 @@ class GridProblem(Problem):
             what = "NaN" if np.isnan(out[i]) else ("+inf" if self.maximize else "-inf")
             mark = "-inf" if self.maximize else "+inf"
             raise ValueError(f"cost: returned {what} at {v[i].tolist()}; mark an infeasible state with {mark}")
-        return self._sign * out
+        return np.asarray(self._sign * out)
 
     def cost_values(self, values: np.ndarray) -> np.ndarray:
         """Cost of states given by their values ``(n, D)`` (minimized; ``+inf`` infeasible)."""

@@ -70,7 +70,7 @@ def walsh_coefficients(values: np.ndarray) -> np.ndarray:
         b = w[:, 0, :] - w[:, 1, :]
         w = np.stack([a, b], axis=1).reshape(-1)
         h *= 2
-    return w / n
+    return np.asarray(w / n)
 
 
 def _gray(k: int) -> npt.NDArray[np.int64]:

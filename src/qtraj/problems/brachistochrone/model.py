@@ -84,11 +84,11 @@ class Cycloid:
             f = mid - np.sin(mid) - u
             lo = np.where(f < 0, mid, lo)
             hi = np.where(f < 0, hi, mid)
-        return 0.5 * (lo + hi)
+        return np.asarray(0.5 * (lo + hi), dtype=float)
 
     def y(self, x: Any) -> FloatArray:
         """The cycloid's height at abscissa ``x``."""
-        return self.y0 - self.radius * (1 - np.cos(self.theta_of_x(x)))
+        return np.asarray(self.y0 - self.radius * (1 - np.cos(self.theta_of_x(x))), dtype=float)
 
 
 @dataclass(frozen=True)
