@@ -27,6 +27,7 @@ if TYPE_CHECKING:  # the names below load lazily (PEP 562): ``import qtraj`` its
         random_search,
     )
     from .methods import METHODS, Method, Option, solve
+    from .plotting import plot_result
     from .problems import (
         CAPABILITIES,
         PRESETS,
@@ -53,14 +54,20 @@ if TYPE_CHECKING:  # the names below load lazily (PEP 562): ``import qtraj`` its
         tabulate_term,
     )
     from .quantum import (
+        DEFAULT_LAMBDA,
+        DEFAULT_MAX_VALUE_BITS,
+        AerBackend,
         DHRun,
         DHStatistics,
         DiffusionGate,
         FaultTolerantModel,
         GroverIterateGate,
         IdealBackend,
+        QuantizedCost,
         RankBackend,
         ThresholdOracleGate,
+        amplification_problem,
+        decode_counts,
         dh_budget,
         dh_statistics,
         diffusion,
@@ -68,6 +75,9 @@ if TYPE_CHECKING:  # the names below load lazily (PEP 562): ``import qtraj`` its
         estimate_resources,
         export,
         grover_iterate,
+        grover_iterations,
+        marking_cost,
+        marking_oracle,
         problem_cost,
         quantum_hybrid,
         quantum_random,
@@ -82,14 +92,15 @@ if TYPE_CHECKING:  # the names below load lazily (PEP 562): ``import qtraj`` its
 
 #: the public submodules, importable as attributes of the package
 _SUBMODULES = frozenset({"space", "result", "problems", "classical", "quantum", "methods", "polish", "plotting",
-                         "reproduce", "cli"})
+                         "reproduce", "cli", "optimization"})
 
 #: public name -> the submodule that defines it (imported on first use)
 _LAZY: dict[str, str] = {
     **dict.fromkeys(['ExhaustiveTooLarge', 'dynamic_programming', 'exhaustive', 'hybrid', 'random_search'], "classical"),
     **dict.fromkeys(['METHODS', 'Method', 'Option', 'solve'], "methods"),
     **dict.fromkeys(['CAPABILITIES', 'PRESETS', 'Brachistochrone', 'Cycloid', 'GridProblem', 'Isoperimetric', 'IsoperimetricLagrange', 'MoonLanding', 'MoonPhysics', 'PaperRecord', 'PiecewiseLinearBrachistochrone', 'PolynomialBrachistochrone', 'Preset', 'Problem', 'QUBOProblem', 'SearchDefaults', 'Semicircle', 'Term', 'coefficient_family', 'get_problem', 'lagrange_family', 'list_presets', 'tabulate_term'], "problems"),
-    **dict.fromkeys(['DHRun', 'DHStatistics', 'DiffusionGate', 'FaultTolerantModel', 'GroverIterateGate', 'IdealBackend', 'RankBackend', 'ThresholdOracleGate', 'dh_budget', 'dh_statistics', 'diffusion', 'durr_hoyer', 'estimate_resources', 'export', 'grover_iterate', 'problem_cost', 'quantum_hybrid', 'quantum_random', 'rank_model_statistics', 'resources', 'search_circuit', 'state_preparation', 'threshold_oracle'], "quantum"),
+    **dict.fromkeys(['DEFAULT_LAMBDA', 'DEFAULT_MAX_VALUE_BITS', 'AerBackend', 'DHRun', 'DHStatistics', 'DiffusionGate', 'FaultTolerantModel', 'GroverIterateGate', 'IdealBackend', 'QuantizedCost', 'RankBackend', 'ThresholdOracleGate', 'amplification_problem', 'decode_counts', 'dh_budget', 'dh_statistics', 'diffusion', 'durr_hoyer', 'estimate_resources', 'export', 'grover_iterate', 'grover_iterations', 'marking_cost', 'marking_oracle', 'problem_cost', 'quantum_hybrid', 'quantum_random', 'rank_model_statistics', 'resources', 'search_circuit', 'state_preparation', 'threshold_oracle'], "quantum"),
+    **dict.fromkeys(['plot_result'], "plotting"),
     **dict.fromkeys(['SearchResult'], "result"),
     **dict.fromkeys(['SearchSpace'], "space"),
 }
@@ -132,8 +143,12 @@ __all__ = [
     # quantum circuits and statistics
     "state_preparation", "threshold_oracle", "diffusion", "grover_iterate", "ThresholdOracleGate", "DiffusionGate",
     "GroverIterateGate", "search_circuit", "resources",
-    "problem_cost", "export", "IdealBackend", "RankBackend", "DHRun", "DHStatistics", "dh_statistics",
-    "rank_model_statistics", "dh_budget",
+    "problem_cost", "QuantizedCost", "export", "decode_counts", "AerBackend", "IdealBackend", "RankBackend", "DHRun",
+    "DHStatistics", "dh_statistics", "rank_model_statistics", "dh_budget", "DEFAULT_LAMBDA", "DEFAULT_MAX_VALUE_BITS",
+    # qiskit-algorithms interop (qtraj.optimization: the qiskit-optimization drop-in)
+    "amplification_problem", "marking_cost", "marking_oracle", "grover_iterations",
+    # figures
+    "plot_result",
     # what a quantum search costs
     "estimate_resources", "FaultTolerantModel",
     "__version__",

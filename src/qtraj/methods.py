@@ -25,10 +25,11 @@ from ._validation import ArgumentTypeError
 from .classical import dynamic_programming, exhaustive, hybrid, random_search
 from .problems.base import CAPABILITIES, Problem
 from .problems.registry import get_problem
+from .quantum.constants import DEFAULT_LAMBDA, DEFAULT_MAX_VALUE_BITS
 from .quantum.minimum_finding import durr_hoyer, quantum_hybrid, quantum_random
 from .result import SearchResult
 
-__all__ = ["Option", "Method", "METHODS", "solve", "method_names"]
+__all__ = ["Option", "Method", "METHODS", "solve"]
 
 #: the value kinds an option may have (how the command line parses it)
 KINDS = ("int", "float", "str", "bool", "floats")
@@ -116,9 +117,10 @@ _BACKEND = _opt("backend", "str", "quantum backend: aer (gate-level on AerSimula
                 "generic (a device-like target: Qiskit's GenericBackendV2, routed ISA circuits, noiseless) or auto "
                 "(Aer when the circuit has <= 19 qubits, else ideal), or fake_NAME (an IBM calibrated fake device: "
                 "routed, with its noise; the 'devices' extra); the API also takes any Qiskit BackendV2 or BaseSamplerV2")
-_LAM = _opt("lam", "float", "Dürr–Høyer's growth factor lambda (> 1; default 1.34)")
+_LAM = _opt("lam", "float", f"Dürr–Høyer's growth factor lambda (> 1; default {DEFAULT_LAMBDA})")
 _RESOLUTION = _opt("resolution", "float", "cost units per integer step of the oracle (default: automatic)")
-_VALUE_BITS = _opt("max_value_bits", "int", "the most value-register bits of the automatic resolution")
+_VALUE_BITS = _opt("max_value_bits", "int", "the most value-register bits of the automatic resolution "
+                   f"(default {DEFAULT_MAX_VALUE_BITS})")
 _BUDGET = _opt("budget", "str", "Grover rotations before stopping: a number, or 'K sqrt(N)' "
                "(default 22.5 sqrt(N) + 1.4 log2(N)^2)")
 _MEMORY = _opt("max_memory_bytes", "int", "refuse circuits whose statevector needs more memory (bytes)")
@@ -180,11 +182,6 @@ _WITH_POLISH: tuple[Method, ...] = tuple(dataclasses.replace(m, options=(*m.opti
 
 #: method name -> :class:`Method` (read-only)
 METHODS: Mapping[str, Method] = MappingProxyType({m.name: m for m in _WITH_POLISH})
-
-
-def method_names() -> list[str]:
-    """The method names, in the table's order."""
-    return list(METHODS)
 
 
 def solve(problem: Problem | str, method: str = "exhaustive", **options: Any) -> SearchResult:

@@ -11,10 +11,13 @@ In the order data flows:
 * :mod:`.minimum_finding`: Dürr–Høyer (Methods IV-VI);
 * :mod:`.statistics`: many seeds on one instance;
 * :mod:`.qasm`: OpenQASM 2/3 (and qpy) export with a JSON layout;
+* :mod:`.amplification`: qiskit-algorithms interop (``AmplificationProblem``, marking oracles);
 * :mod:`.decode`: measured counts from any stack -> states, node values, costs;
 * :mod:`.estimate`, :mod:`.ft_model`: what a search costs on a fault-tolerant machine.
 """
 
+from .amplification import amplification_problem, grover_iterations, marking_cost, marking_oracle
+from .constants import DEFAULT_LAMBDA, DEFAULT_MAX_VALUE_BITS
 from .decode import Decoded, decode_counts
 from .encoding import QuantizedCost, problem_cost, separable_cost, table_cost
 from .estimate import GateCounts, OracleEstimate, ResourceEstimate, estimate_resources
@@ -80,4 +83,6 @@ __all__ = [
     "AerBackend", "IdealBackend", "QiskitBackend", "QuantumBackend", "RankBackend",
     "DHStatistics", "calls_summary", "dh_statistics", "rank_model_statistics",
     "estimate_resources", "ResourceEstimate", "OracleEstimate", "GateCounts", "FaultTolerantModel", "FTTime",
+    "amplification_problem", "grover_iterations", "marking_cost", "marking_oracle",
+    "DEFAULT_LAMBDA", "DEFAULT_MAX_VALUE_BITS",
 ]

@@ -33,6 +33,7 @@ import numpy.typing as npt
 
 from .._validation import ArgumentTypeError, check_float, check_int
 from ..problems.base import Problem, Term
+from .constants import DEFAULT_MAX_VALUE_BITS
 from .layout import IndexLayout, PackedLayout, ProductLayout
 
 #: the largest integer cost (in steps) a quantization may produce: exact in a float64
@@ -177,7 +178,7 @@ def _auto_resolution(spread: float, max_value_bits: int) -> float:
 
 
 def table_cost(layout: IndexLayout, costs: np.ndarray, resolution: float | None = None,
-               max_value_bits: int = 7) -> QuantizedCost:
+               max_value_bits: int = DEFAULT_MAX_VALUE_BITS) -> QuantizedCost:
     """Quantize ``costs`` (one per valid code, in the order of ``layout.valid_codes()``).
 
     ``resolution=None``: 1 for integer costs that fit ``max_value_bits``; otherwise a quarter
@@ -236,7 +237,7 @@ def table_cost(layout: IndexLayout, costs: np.ndarray, resolution: float | None 
 
 
 def separable_cost(layout: ProductLayout, const: float, terms: list[Term],
-                   resolution: float | None = None, max_value_bits: int = 7) -> QuantizedCost:
+                   resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS) -> QuantizedCost:
     """Quantize a separable cost ``const + sum_t terms[t]`` term by term.
 
     Each term is shifted by its minimum and rounded: ``q_t = round((t - min t) / resolution)``.
@@ -328,7 +329,7 @@ def separable_cost(layout: ProductLayout, const: float, terms: list[Term],
 
 
 def problem_cost(problem: Problem, layout: IndexLayout | None = None, strategy: str = "auto",
-                 resolution: float | None = None, max_value_bits: int = 7) -> QuantizedCost:
+                 resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS) -> QuantizedCost:
     """The quantized cost of ``problem`` on ``layout`` (default: one register per variable).
 
     ``strategy``: ``table`` (any problem; the costs of all N states are evaluated to build

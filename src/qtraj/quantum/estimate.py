@@ -82,6 +82,7 @@ import numpy.typing as npt
 
 from .._validation import check_float, check_int
 from ..problems.base import Problem
+from .constants import DEFAULT_MAX_VALUE_BITS
 from .encoding import QuantizedCost, problem_cost
 from .ft_model import T_PER_TOFFOLI, FaultTolerantModel, FTTime, rotation_class, t_per_rotation
 from .layout import ProductLayout
@@ -604,7 +605,7 @@ def _oracle_blocks(chains: Sequence[_Chain], n: int, m: int) -> tuple[_Block, ..
     return (*enc, qft_inv, z, qft, *unc)
 
 
-def oracle_counts(problem: Problem, family: str, *, max_value_bits: int = 7, threshold: float | None = None,
+def oracle_counts(problem: Problem, family: str, *, max_value_bits: int = DEFAULT_MAX_VALUE_BITS, threshold: float | None = None,
                   cost: QuantizedCost | None = None, max_table_qubits: int = MAX_TABLE_QUBITS) -> CircuitModel:
     """The table or separable oracle's :class:`CircuitModel` for ``problem`` (default product layout).
 

@@ -154,6 +154,15 @@ class GroverIterateGate(Gate):  # type: ignore[misc]  # qiskit ships no type inf
         t: int | float | ParameterExpression = self.params[0]
         return t
 
+    @property
+    def reflection_qubits(self) -> list[int]:
+        """The qubits the diffusion reflects: the index qubits ``0 .. n-1`` (never the value qubits).
+
+        The name and meaning of :class:`qiskit.circuit.library.GroverOperator`'s property,
+        which ``qiskit_algorithms.Grover`` reads to cap the power at ``ceil(2**(n/2))``.
+        """
+        return list(range(self.cost.layout.num_qubits))
+
     def _registers(self) -> list[QuantumRegister]:
         return [*_index_registers(self.cost.layout), QuantumRegister(self.cost.value_bits, "val")]
 
@@ -193,10 +202,16 @@ def diffusion(layout: IndexLayout, prep: QuantumCircuit | None = None) -> Quantu
 def grover_iterate(cost: QuantizedCost, threshold: int | float | Parameter, prep: QuantumCircuit | None = None) -> QuantumCircuit:
     """``G = D O_y``: the threshold oracle, then the diffusion (index register).
 
-    The circuit holds one :class:`GroverIterateGate` on the index registers and ``val``."""
+    The circuit holds one :class:`GroverIterateGate` on the index registers and ``val``. Its
+    attribute ``reflection_qubits`` (the index qubits ``0 .. n-1``) is what
+    ``qiskit_algorithms.Grover`` reads from an ``AmplificationProblem(grover_operator=...)``
+    with its default iterations, an iterator or a growth rate (it caps the power at
+    ``ceil(2**(n/2))``); :func:`qtraj.quantum.amplification.amplification_problem` builds the
+    whole problem."""
     gate = GroverIterateGate(cost, threshold, prep)
     qc = QuantumCircuit(*gate._registers(), name="G")
     qc.append(gate, qc.qubits)
+    qc.reflection_qubits = gate.reflection_qubits  # as on qiskit's GroverOperator (kept by copy())
     return qc
 
 

@@ -40,6 +40,7 @@ from .._two_stage import two_stage
 from .._validation import ArgumentTypeError, as_generator, check_float, check_positive_int, seeded
 from ..problems.base import Problem
 from ..result import SearchResult, from_finalists
+from .constants import DEFAULT_LAMBDA, DEFAULT_MAX_VALUE_BITS
 from .devices import fake_device, is_fake_device_name
 from .encoding import NoFeasibleState, QuantizedCost, problem_cost
 from .layout import IndexLayout, PackedLayout, ProductLayout
@@ -191,7 +192,7 @@ def parse_budget(budget: float | str | None, N: int) -> float:
 
 
 def prepare_search(problem: Problem, layout: IndexLayout, backend: Any = "auto", *, strategy: str = "auto",
-                   resolution: float | None = None, max_value_bits: int = 7,
+                   resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS,
                    max_memory_bytes: int | None = None, noise_model: Any = None,
                    pass_manager: Any = None, device: str = "cpu") -> SearchSetup:
     """Validate the backend, quantize the costs once, build the sampler and the compared values.
@@ -288,7 +289,7 @@ class DHRun:
 
 
 def run_durr_hoyer(sampler: QuantumBackend, comparison: Comparison | RankComparison, rng: Any = None, *,
-                   lam: float = 1.34, budget: float | str | None = None,
+                   lam: float = DEFAULT_LAMBDA, budget: float | str | None = None,
                    callback: Callable[[int, float, int], object] | None = None) -> DHRun:
     """Algorithm 2 of the paper with ``sampler`` measuring ``A G_y^r |0>`` and ``comparison``
     giving each measured state's value (see the module docstring).
@@ -361,8 +362,8 @@ class _progress_bar:
             self.bar.close()
 
 
-def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam: float = 1.34,
-               strategy: str = "auto", resolution: float | None = None, max_value_bits: int = 7,
+def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam: float = DEFAULT_LAMBDA,
+               strategy: str = "auto", resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS,
                budget: float | str | None = None, layout: IndexLayout | None = None,
                max_memory_bytes: int | None = None, noise_model: Any = None, pass_manager: Any = None,
                callback: Callable[[int, float, int], object] | None = None,
@@ -422,7 +423,7 @@ def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam:
 
 
 def quantum_random(problem: Problem, n_samples: int | None = None, *, backend: Any = "auto", rng: Any = None,
-                   lam: float = 1.34, resolution: float | None = None, max_value_bits: int = 7,
+                   lam: float = DEFAULT_LAMBDA, resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS,
                    budget: float | str | None = None, max_memory_bytes: int | None = None,
                    noise_model: Any = None, pass_manager: Any = None,
                    callback: Callable[[int, float, int], object] | None = None,
@@ -446,8 +447,8 @@ def quantum_random(problem: Problem, n_samples: int | None = None, *, backend: A
 
 
 def quantum_hybrid(problem: Problem, n_samples: int | None = None, radius: Any = None, step: Any = None, *,
-                   backend: Any = "auto", rng: Any = None, lam: float = 1.34, resolution: float | None = None,
-                   max_value_bits: int = 7, refine_budget: int = 10**6,
+                   backend: Any = "auto", rng: Any = None, lam: float = DEFAULT_LAMBDA, resolution: float | None = None,
+                   max_value_bits: int = DEFAULT_MAX_VALUE_BITS, refine_budget: int = 10**6,
                    max_memory_bytes: int | None = None, noise_model: Any = None, pass_manager: Any = None,
                    callback: Callable[[int, float, int], object] | None = None,
                    progress: bool | None = None, device: str = "cpu") -> SearchResult:

@@ -46,6 +46,7 @@ from qiskit.circuit import Gate, Parameter, QuantumCircuit
 
 from .._io import OutputPathError, check_output_file, write_files
 from ..problems.base import Problem
+from .constants import DEFAULT_MAX_VALUE_BITS
 from .encoding import QuantizedCost, problem_cost
 from .grover import (
     BASIS_GATES,
@@ -322,7 +323,7 @@ def _prepare(problem: Problem, part: str, threshold: float | None, strategy: str
 
 
 def export(problem: Problem, part: str, threshold: float | None = None, *, strategy: str = "auto",
-           fmt: str = "qasm3", resolution: float | None = None, max_value_bits: int = 7,
+           fmt: str = "qasm3", resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS,
            rotations: int = 1, path: str | Path | None = None, dialect: str = "standard",
            input_threshold: bool = False, preset: Mapping[str, Any] | None = None) -> tuple[str, dict[str, Any]]:
     """Export ``part`` of ``problem``'s search as OpenQASM; write ``path`` and ``path.json`` if given
@@ -360,7 +361,7 @@ def export(problem: Problem, part: str, threshold: float | None = None, *, strat
 
 
 def export_qpy(problem: Problem, part: str, path: str | Path, threshold: float | None = None, *,
-               strategy: str = "auto", resolution: float | None = None, max_value_bits: int = 7,
+               strategy: str = "auto", resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS,
                rotations: int = 1, preset: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Write ``part`` as qpy (untranspiled, its blocks kept) and its JSON layout beside it.
 

@@ -23,7 +23,6 @@ simulation method.
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from collections import OrderedDict
 from typing import Any
@@ -44,21 +43,13 @@ from .aer_forms import DIAGONAL_MAX_QUBITS, diagonal_iterate
 from .encoding import QuantizedCost
 from .grover import BASIS_GATES, grover_iterate, resources, search_circuit, state_preparation
 
-__all__ = ["QuantumBackend", "IdealBackend", "RankBackend", "AerBackend", "QiskitBackend", "statevector_bytes",
-           "available_memory_bytes"]
+__all__ = ["QuantumBackend", "IdealBackend", "RankBackend", "AerBackend", "QiskitBackend", "statevector_bytes"]
 
 
 def statevector_bytes(num_qubits: int) -> int:
     """Memory of a complex128 statevector on ``num_qubits`` qubits."""
     nbytes: int = 16 * 2**num_qubits
     return nbytes
-
-
-def available_memory_bytes() -> int:
-    try:
-        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
-    except (ValueError, OSError, AttributeError):  # pragma: no cover - non-POSIX
-        return 8 * 2**30
 
 
 class QuantumBackend:

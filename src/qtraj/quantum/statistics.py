@@ -18,6 +18,7 @@ import numpy as np
 
 from .._validation import check_positive_int
 from ..problems.base import Problem
+from .constants import DEFAULT_LAMBDA, DEFAULT_MAX_VALUE_BITS
 from .layout import IndexLayout, ProductLayout
 from .minimum_finding import Comparison, RankComparison, dh_budget, prepare_search, run_durr_hoyer
 from .samplers import QuantumBackend, RankBackend
@@ -111,8 +112,8 @@ def _statistics(be: QuantumBackend, value: Comparison | RankComparison, seeds: A
         histories=tuple(hist), wall_time_s=time.perf_counter() - t0, info=info)
 
 
-def dh_statistics(problem: Problem, seeds: Any = 100, *, backend: Any = "ideal", lam: float = 1.34,
-                  strategy: str = "auto", resolution: float | None = None, max_value_bits: int = 7,
+def dh_statistics(problem: Problem, seeds: Any = 100, *, backend: Any = "ideal", lam: float = DEFAULT_LAMBDA,
+                  strategy: str = "auto", resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS,
                   budget: float | None = None, layout: IndexLayout | None = None, keep_histories: int = 0,
                   progress: Any = None, max_memory_bytes: int | None = None) -> DHStatistics:
     """Method IV over many seeds (``seeds``: a count, meaning ``0 .. seeds-1``, or the seeds).
@@ -129,7 +130,7 @@ def dh_statistics(problem: Problem, seeds: Any = 100, *, backend: Any = "ideal",
     return _statistics(setup.sampler, setup.comparison, seeds, lam, budget, keep_histories, setup.info(), progress)
 
 
-def rank_model_statistics(N: int, seeds: Any = 100, *, lam: float = 1.34, budget: float | None = None,
+def rank_model_statistics(N: int, seeds: Any = 100, *, lam: float = DEFAULT_LAMBDA, budget: float | None = None,
                           keep_histories: int = 0, progress: Any = None) -> DHStatistics:
     """Dürr–Høyer's exact statistics on ``N`` states with distinct costs (:class:`RankBackend`).
 

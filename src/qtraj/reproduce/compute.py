@@ -93,7 +93,7 @@ from .records import (
     WindowCheck,
 )
 
-__all__ = ["reproduce", "compute_sections", "compute_resources", "Config", "CERTIFIED_I", "paper_epsilon", "RESOURCE_PRESETS"]
+__all__ = ["reproduce", "compute_sections", "Config", "CERTIFIED_I", "paper_epsilon", "RESOURCE_PRESETS"]
 
 #: Example I's grid optimum, certified by the isoperimetric branch and bound (25 minutes
 #: here; ``reproduce(certify=True)`` reruns it). Without ``certify`` the run checks this
@@ -725,12 +725,8 @@ def _crossovers(name: str, est: Any, quick: bool = False) -> list[Crossover]:
     return out
 
 
-def compute_resources(cfg: Config, sec: Sections) -> ResourcesSection:
-    """Section 5: every instance of :data:`RESOURCE_PRESETS` priced per oracle family, scanned in N, crossed."""
-    return _resources(cfg, _Log(False, 1), sec)
-
-
 def _resources(cfg: Config, log: _Log, sec: Sections) -> ResourcesSection:
+    """Section 5: every instance of :data:`RESOURCE_PRESETS` priced per oracle family, scanned in N, crossed."""
     from ..quantum.estimate import TABLE_NOTE, estimate_resources
     from ..quantum.ft_model import FaultTolerantModel
 
