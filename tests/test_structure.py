@@ -30,6 +30,7 @@ RANKS = [
     ("qtraj._validation", 0), ("qtraj._cluster", 0), ("qtraj._io", 0), ("qtraj._interrupt", 0), ("qtraj._limits", 0),
     ("qtraj.space", 1), ("qtraj.result", 2), ("qtraj.reversible", 2), ("qtraj.problems", 3),
     ("qtraj._two_stage", 4), ("qtraj.classical", 5), ("qtraj.quantum", 6), ("qtraj.methods", 7), ("qtraj.polish", 7),
+    ("qtraj.optimization", 7),
     ("qtraj.plotting", 8), ("qtraj.reproduce", 9), ("qtraj.cli", 10), ("qtraj.__main__", 11),
 ]
 
