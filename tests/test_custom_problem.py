@@ -497,7 +497,7 @@ def test_qubo_with_only_linear_terms_and_a_diagonal():
     prob = QUBOProblem.from_quadratic_program(qp)
     assert prob.name == "qubo"
     res = qtraj.solve(prob, "exhaustive")
-    assert res.x == (1.0, 1.0) and res.objective == pytest.approx(qp.objective.evaluate([1, 1])) == -2.0
+    assert tuple(res.x) == (1.0, 1.0) and res.objective == pytest.approx(qp.objective.evaluate([1, 1])) == -2.0
     qp1 = qo.QuadraticProgram()
     qp1.binary_var("only")
     qp1.maximize(linear={"only": 2.5})

@@ -171,7 +171,7 @@ def test_a_durr_hoyer_run_that_misses_the_feasible_states_says_it_sampled():
     seed = next(s for s in range(100) if not qtraj.solve(prob, "durr-hoyer", backend="ideal", rng=s, budget=0).success)
     r = qtraj.solve(prob, "durr-hoyer", backend="ideal", rng=seed, budget=0)
     assert r.fun == math.inf and r.message == "no feasible state found among the 1 sampled state (of N = 64)"
-    assert qtraj.solve(prob, "durr-hoyer", backend="ideal", rng=seed).x == (1.0, 2.0, 3.0)
+    assert tuple(qtraj.solve(prob, "durr-hoyer", backend="ideal", rng=seed).x) == (1.0, 2.0, 3.0)
 
 
 def test_messages_are_defined_once():
@@ -193,7 +193,7 @@ def test_exhaustive_returns_the_only_feasible_brachistochrone_state():
         assert feasible == [(0.0, 0.0)]
         r = qtraj.exhaustive(p)
         assert r.success and r.message == "" and r.info["finalists_cover_margin"]
-        assert r.x == (0.0, 0.0) and r.fun == pytest.approx(times[(0.0, 0.0)], rel=1e-9)
+        assert tuple(r.x) == (0.0, 0.0) and r.fun == pytest.approx(times[(0.0, 0.0)], rel=1e-9)
 
 
 def _polar_area_if_feasible(thetas, r_nodes, length=math.pi / 3):
@@ -218,7 +218,7 @@ def test_exhaustive_and_branch_and_bound_return_the_only_feasible_isoperimetric_
     assert [v for v, a in areas.items() if a < math.inf] == [(0.5, 0.5)]
     for method, kw in (("exhaustive", {}), ("branch-and-bound", {"progress": False, "root_depth": 1})):
         r = qtraj.solve(p, method, **kw)
-        assert r.success and r.x == (0.5, 0.5), method
+        assert r.success and tuple(r.x) == (0.5, 0.5), method
         assert r.objective == pytest.approx(areas[(0.5, 0.5)], rel=1e-9)
 
 
@@ -230,7 +230,7 @@ def test_exhaustive_and_exact_return_the_only_feasible_moon_state():
     assert [tuple(v) for v in V if p.accurate_cost(v) < math.inf] == [(-0.1, -7.55, -15.0)]
     for method, kw in (("exhaustive", {}), ("exact", {"progress": False})):
         r = qtraj.solve(p, method, **kw)
-        assert r.success and r.x == (-0.1, -7.55, -15.0) and r.message == "", method
+        assert r.success and tuple(r.x) == (-0.1, -7.55, -15.0) and r.message == "", method
 
 
 def test_every_exhaustive_method_returns_the_only_feasible_custom_state():
@@ -247,7 +247,7 @@ def test_every_exhaustive_method_returns_the_only_feasible_custom_state():
     for method, kw in (("exhaustive", {}), ("dp", {}), ("durr-hoyer", {"backend": "ideal", "rng": 0}),
                        ("random", {"n_samples": 100, "rng": 0})):
         r = qtraj.solve(prob, method, **kw)
-        assert r.success and r.x == (7.0, 3.0) and r.fun == 2.5 and r.message == "", method
+        assert r.success and tuple(r.x) == (7.0, 3.0) and r.fun == 2.5 and r.message == "", method
 
 
 # ------------------------------------------------------------ refined grids
@@ -351,7 +351,7 @@ def test_the_issue_commands_stay_on_their_bounds():
     # the issue's first instance: hybrid returned (-0.6, -0.6), outside [0, 2], with success=True
     p = qtraj.get_problem("paper-A", levels=1, nodes=2, start=(0, 0.5), end=(math.pi, 0))
     r = qtraj.solve(p, "hybrid", rng=1)
-    assert r.x == (1.0, 1.0) and not r.success and r.info["refined_grid"]["N"] == 1
+    assert tuple(r.x) == (1.0, 1.0) and not r.success and r.info["refined_grid"]["N"] == 1
 
 
 # ------------------------------------------------------------ huge grids

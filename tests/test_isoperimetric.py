@@ -373,7 +373,7 @@ def test_branch_and_bound_paper_g():
     assert bb.info["boxes_bounded"] < 1e5  # vs ~1e6 states
     # in consecutive groups, from a poor incumbent: the same optimum
     bb2 = iso.branch_and_bound(p, root_depth=6, batches=5, progress=False, incumbent=[0.1, 0.2, 0.3])
-    assert bb2.x == bb.x and bb2.info["certified"]
+    assert np.array_equal(bb2.x, bb.x) and bb2.info["certified"]
     with pytest.raises(ValueError, match="batches"):
         iso.branch_and_bound(p, batches=0)
     with pytest.raises(ValueError, match="tau"):
@@ -384,11 +384,11 @@ def test_random_and_hybrid_are_seeded_and_reproducible():
     p = get_problem("paper-G")
     a = random_search(p, 400, rng=11)
     b = random_search(p, 400, rng=11)
-    assert a.x == b.x and a.fun == b.fun and a.seed == 11
+    assert np.array_equal(a.x, b.x) and a.fun == b.fun and a.seed == 11
     assert a.objective <= 0.17452870029264667 + 1e-15
     h1 = hybrid(p, 300, rng=4)
     h2 = hybrid(p, 300, rng=4)
-    assert h1.x == h2.x and h1.fun == h2.fun
+    assert np.array_equal(h1.x, h2.x) and h1.fun == h2.fun
     assert h1.objective >= random_search(p, 300, rng=4).objective - 1e-15
     # the refined grid of the hybrid method may hold negative values: they are infeasible
     fine = p.with_space(SearchSpace([[-0.01, 0.0, 0.26], [0.47], [0.62]]))
@@ -399,7 +399,7 @@ def test_random_and_hybrid_are_seeded_and_reproducible():
 def test_solve_and_results_roundtrip():
     r = qtraj.solve(get_problem("paper-G", levels=11), "exhaustive")
     assert r.objective_name == "area" and r.fun == -r.objective
-    assert qtraj.SearchResult.from_json(r.to_json()).x == r.x
+    assert np.array_equal(qtraj.SearchResult.from_json(r.to_json()).x, r.x)
 
 
 # ---------------------------------------------------------------------- the paper's claims

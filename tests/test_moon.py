@@ -335,12 +335,12 @@ def test_best_a4_is_monotone_and_contiguous():
 def test_paper_grid_exact_optimum():
     prob = get_problem("paper-moon")
     r = prob.exact_search()
-    assert r.x == GRID_BEST and r.objective == pytest.approx(GRID_BEST_MASS, rel=1e-12)
+    assert tuple(r.x) == GRID_BEST and r.objective == pytest.approx(GRID_BEST_MASS, rel=1e-12)
     assert r.info["N"] == 1491**3 and r.method == "exact"
     d = prob.describe(r.x)
     assert d["tau"] == pytest.approx(224.9302, abs=1e-4) and d["a1"] == pytest.approx(-0.006028, abs=1e-6)
     assert d["error_percent"] == pytest.approx(5.0375, abs=1e-3)
-    assert qtraj.solve(prob, "exact", progress=False).x == GRID_BEST
+    assert tuple(qtraj.solve(prob, "exact", progress=False).x) == GRID_BEST
 
 
 # ------------------------------------------------------- other methods
@@ -348,11 +348,11 @@ def test_random_and_hybrid_are_seeded():
     prob = get_problem("paper-moon", levels=40)
     r1 = classical.random_search(prob, 400, rng=7)
     r2 = classical.random_search(prob, 400, rng=7)
-    assert r1.x == r2.x and r1.fun == r2.fun and r1.objective_name == "final mass"
+    assert np.array_equal(r1.x, r2.x) and r1.fun == r2.fun and r1.objective_name == "final mass"
     assert r1.objective == -r1.fun and r1.objective <= prob.exact_search().objective
     h1 = classical.hybrid(prob, 300, radius=0.5, step=0.1, rng=5)
     h2 = classical.hybrid(prob, 300, radius=0.5, step=0.1, rng=5)
-    assert h1.x == h2.x and h1.fun == h2.fun and np.isfinite(h1.fun)
+    assert np.array_equal(h1.x, h2.x) and h1.fun == h2.fun and np.isfinite(h1.fun)
     assert h1.objective >= classical.random_search(prob, 300, rng=5).objective
 
 

@@ -32,7 +32,7 @@ def test_polish_never_worse_and_feasible_within_bounds(preset, over, method, kw)
     problem = get_problem(preset, **over)
     plain = solve(problem, method, **kw)
     res = solve(problem, method, polish=True, **kw)
-    assert res.x_grid == plain.x and res.fun_grid == plain.fun
+    assert np.array_equal(res.x_grid, plain.x) and res.fun_grid == plain.fun
     assert res.index == plain.index
     assert res.fun <= res.fun_grid  # never worse than the grid optimum
     assert math.isfinite(problem.accurate_cost(res.x))  # feasible
@@ -85,7 +85,7 @@ def test_polish_json_round_trip():
     res = solve("pwl-small", "dp", polish=True)
     back = SearchResult.from_json(res.to_json())
     assert back == res
-    assert back.x_grid == res.x_grid and back.fun_grid == res.fun_grid
+    assert np.array_equal(back.x_grid, res.x_grid) and back.fun_grid == res.fun_grid
     plain = solve("pwl-small", "dp")
     assert plain.x_grid is None and SearchResult.from_json(plain.to_json()) == plain
 
@@ -95,7 +95,7 @@ def test_polish_of_an_infeasible_grid_state_is_a_no_op():
     r = solve(problem, "dp")
     bad = r.replace(x=(2.0, 2.0, 2.0), fun=math.inf, objective=math.inf)
     out = polish_result(problem, bad)
-    assert out.x == bad.x and out.fun == math.inf and out.fun_grid == math.inf
+    assert np.array_equal(out.x, bad.x) and out.fun == math.inf and out.fun_grid == math.inf
 
 
 def test_cli_polish_json_prints_both():

@@ -40,7 +40,7 @@ def test_samplers_are_seeded_from_the_run():
     for sampler in (StatevectorSampler(), AerSamplerV2()):
         a = qtraj.durr_hoyer(prob, backend=sampler, rng=3, strategy="table", max_value_bits=4)
         b = qtraj.durr_hoyer(prob, backend=sampler, rng=3, strategy="table", max_value_bits=4)
-        assert a.x == b.x and a.history == b.history and a.oracle_calls == b.oracle_calls
+        assert np.array_equal(a.x, b.x) and a.history == b.history and a.oracle_calls == b.oracle_calls
         assert a.index == truth.index
 
 

@@ -688,7 +688,7 @@ _BAD_FIELDS = [
     ("x", "12"), ("x", [1, "a"]), ("x", None), ("x_grid", "1"), ("fun_grid", "low"),
     ("wall_time_s", -1.0), ("wall_time_s", "nan"), ("wall_time_s", "inf"), ("wall_time_s", "fast"),
     ("success", "yes"), ("success", 1), ("message", 3), ("problem", None), ("method", 1),
-    ("objective_name", []), ("history", {"a": 1}), ("history", [1, 2]), ("info", [1]),
+    ("objective_name", []), ("history", {"a": 1}), ("history", [1, 2]), ("info", [1]), ("names", "ab"), ("names", [1]),
 ]
 
 

@@ -156,3 +156,39 @@ def test_public_names_resolve_and_the_version_comes_from_metadata():
     assert (SRC / "py.typed").is_file()
     for name in ("QUBOProblem", "MoonLanding", "IsoperimetricLagrange", "DHStatistics", "SearchDefaults", "METHODS"):
         assert name in qtraj.__all__
+
+
+def test_top_level_exports_the_backends_the_cost_type_and_the_readme_helpers_and_no_dead_names():
+    import qtraj.methods
+    import qtraj.quantum.samplers
+    import qtraj.reproduce.compute
+
+    for name in ("AerBackend", "IdealBackend", "RankBackend", "QuantizedCost", "problem_cost", "decode_counts",
+                 "plot_result", "amplification_problem", "marking_oracle", "DEFAULT_LAMBDA", "DEFAULT_MAX_VALUE_BITS"):
+        assert name in qtraj.__all__, name
+    assert qtraj.AerBackend is qtraj.quantum.samplers.AerBackend
+    assert qtraj.problem_cost.__annotations__["return"] in ("QuantizedCost", qtraj.QuantizedCost)
+    for module, name in [(qtraj.quantum.samplers, "available_memory_bytes"),
+                         (qtraj.reproduce.compute, "compute_resources"), (qtraj.methods, "method_names")]:
+        assert not hasattr(module, name), f"{module.__name__}.{name}"
+    assert qtraj.optimization.DurrHoyerOptimizer.__module__ == "qtraj.optimization"
+
+
+def test_the_quantum_defaults_are_one_constant_each():
+    """The literal 1.34 and the default max_value_bits=7 are written once (qtraj.quantum.constants)."""
+    lam, bits = [], []
+    for path in SRC.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Constant) and type(node.value) is float and node.value == 1.34:
+                lam.append(f"{path.name}:{node.lineno}")
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                a = node.args
+                pairs = list(zip(a.args[len(a.args) - len(a.defaults):], a.defaults, strict=True))
+                pairs += [(k, d) for k, d in zip(a.kwonlyargs, a.kw_defaults, strict=True) if d is not None]
+                bits += [f"{path.name}:{node.name}" for k, d in pairs
+                         if k.arg == "max_value_bits" and isinstance(d, ast.Constant) and d.value == 7]
+    assert lam == ["constants.py:12"] or (len(lam) == 1 and lam[0].startswith("constants.py")), lam
+    assert bits == []
+    from qtraj.quantum import constants
+
+    assert constants.DEFAULT_LAMBDA == 1.34 and constants.DEFAULT_MAX_VALUE_BITS == 7

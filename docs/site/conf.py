@@ -57,6 +57,7 @@ API_PAGES: list[tuple[str, list[str] | str]] = [
     ("qtraj.problems.custom", []),
     ("qtraj.classical", []),
     ("qtraj.quantum", "*"),
+    ("qtraj.optimization", []),
     ("qtraj.plotting", []),
     ("qtraj.reproduce", []),
 ]

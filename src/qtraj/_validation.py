@@ -12,17 +12,19 @@ Rules (the Cirq / SciPy convention, one place):
 
 from __future__ import annotations
 
+import functools
+import inspect
 import math
 import numbers
-from collections.abc import Sequence
-from typing import Any, TypeAlias
+from collections.abc import Callable, Sequence
+from typing import Any, TypeAlias, TypeVar, cast
 
 import numpy as np
 
 from ._limits import MAX_LEVELS, SizeLimitError
 
 __all__ = [
-    "ArgumentTypeError", "RNGLike", "as_generator", "seed_of", "check_int", "check_positive_int",
+    "ArgumentTypeError", "RNGLike", "as_generator", "seed_of", "accepts_seed", "check_int", "check_positive_int",
     "check_float", "check_levels",
 ]
 
@@ -55,7 +57,54 @@ def seeded(rng: Any) -> tuple[int | None, np.random.Generator]:
         import secrets
 
         rng = secrets.randbits(63)
-    return seed_of(rng), as_generator(rng)
+    gen = as_generator(rng)  # first: a bad rng gets as_generator's message, not int()'s
+    return seed_of(rng), gen
+
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def accepts_seed(func: _F) -> _F:
+    """Let ``func(..., rng=...)`` also take ``seed=``, the name SciPy and Qiskit use.
+
+    ``seed`` takes what ``rng`` takes (an int, a ``numpy.random.Generator`` or ``None``) and
+    means the same; giving both (neither ``None``) raises ``ValueError`` naming the two. The
+    wrapped function's signature shows ``seed`` as a keyword-only parameter.
+
+    Examples
+    --------
+    >>> from qtraj import get_problem, random_search
+    >>> prob = get_problem("pwl-small", levels=3)
+    >>> random_search(prob, 5, seed=1).index == random_search(prob, 5, rng=1).index
+    True
+    """
+    sig = inspect.signature(func)
+    if "rng" not in sig.parameters:
+        raise TypeError(f"accepts_seed: {func.__qualname__} has no rng parameter")
+    names = list(sig.parameters)
+    rng_pos = names.index("rng")
+    positional = sig.parameters["rng"].kind in (inspect.Parameter.POSITIONAL_ONLY,
+                                                inspect.Parameter.POSITIONAL_OR_KEYWORD)
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        if "seed" in kwargs:
+            seed = kwargs.pop("seed")
+            rng = kwargs.get("rng", args[rng_pos] if positional and len(args) > rng_pos else None)
+            if seed is not None and rng is not None:
+                raise ValueError(f"seed, rng: give one of them (they are the same), not both (seed={seed!r}, rng={rng!r})")
+            if seed is not None:
+                if positional and len(args) > rng_pos:
+                    args = (*args[:rng_pos], seed, *args[rng_pos + 1:])
+                else:
+                    kwargs["rng"] = seed
+        return func(*args, **kwargs)
+
+    params = list(sig.parameters.values())
+    at = next((i for i, q in enumerate(params) if q.kind is inspect.Parameter.VAR_KEYWORD), len(params))
+    params.insert(at, inspect.Parameter("seed", inspect.Parameter.KEYWORD_ONLY, default=None, annotation="Any"))
+    wrapper.__signature__ = sig.replace(parameters=params)  # type: ignore[attr-defined]
+    return cast(_F, wrapper)
 
 
 def seed_of(rng: Any) -> int | None:

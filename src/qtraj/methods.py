@@ -191,7 +191,8 @@ def solve(problem: Problem | str, method: str = "exhaustive", **options: Any) ->
     ``durr-hoyer`` (IV), ``quantum-random`` (V), ``quantum-hybrid`` (VI), ``dp``
     (separable problems), ``exact`` and ``branch-and-bound`` (where the family has one).
     Options are the method's (:attr:`Method.options`); an option the method does not
-    declare raises ``TypeError`` naming the accepted ones. ``polish=True`` (every method)
+    declare raises ``TypeError`` naming the accepted ones. ``seed=`` is ``rng=`` for every random
+    method (an int or a ``numpy.random.Generator``; both given: ``ValueError``). ``polish=True`` (every method)
     polishes the best grid state afterwards with a bounded local method
     (:func:`qtraj.polish.polish_result`): ``x``/``fun`` are then the polished, off-grid
     values and ``x_grid``/``fun_grid`` the grid optimum.
@@ -204,6 +205,13 @@ def solve(problem: Problem | str, method: str = "exhaustive", **options: Any) ->
         m = METHODS[method]
     except (KeyError, TypeError):
         raise ValueError(f"method: unknown {method!r}; choose from {', '.join(METHODS)}") from None
+    if "seed" in options and "rng" in m.option_names:  # seed= is rng= (SciPy's and Qiskit's name)
+        seed = options.pop("seed")
+        if seed is not None and options.get("rng") is not None:
+            raise ValueError(f"seed, rng: give one of them (they are the same), not both "
+                             f"(seed={seed!r}, rng={options['rng']!r})")
+        if seed is not None:
+            options["rng"] = seed
     m.check(problem, options)
     polish = bool(options.pop("polish", False) or False)
     result = m.func(problem, **options)

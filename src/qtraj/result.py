@@ -123,6 +123,10 @@ def _load_fields(d: Any, fields: Sequence[dataclasses.Field[Any]]) -> dict[str, 
             kw[name] = _load_floats(name, v)
         elif name == "x_grid":
             kw[name] = None if v is None else _load_floats(name, v)
+        elif name == "names":
+            if not isinstance(v, list) or not all(isinstance(e, str) for e in v):
+                raise ValueError(f"names: expected a list of strings, got {v!r}")
+            kw[name] = tuple(v)
         elif name in ("fun", "objective"):
             kw[name] = _load_float(name, v)
         elif name == "fun_grid":
@@ -150,7 +154,7 @@ def _load_fields(d: Any, fields: Sequence[dataclasses.Field[Any]]) -> dict[str, 
     return kw
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SearchResult:
     """The outcome of a search.
 
@@ -160,7 +164,11 @@ class SearchResult:
         Names of the problem (preset) and of the method (``exhaustive``, ``random``,
         ``hybrid``, ``dp``, ``durr-hoyer``, ``quantum-random``, ``quantum-hybrid``).
     x:
-        Values of the free variables at the best state found, in node order.
+        Values of the free variables at the best state found, in node order: a read-only
+        float ``numpy.ndarray``, as ``scipy.optimize.OptimizeResult.x`` (so
+        ``problem.cost_values(result.x[None])`` or, for a QUBO read from qiskit-optimization,
+        ``qp.objective.evaluate(result.x)`` take it as it is). :attr:`x_named` maps the
+        variables' names to the same values.
     index:
         Index of that state in ``space`` (the final stage's space for hybrid methods).
     fun:
@@ -186,11 +194,15 @@ class SearchResult:
         Set only by ``polish=True`` (:mod:`qtraj.polish`): the grid optimum the local
         polish started from (``x``, ``fun`` and ``objective`` are then the polished,
         off-grid values, and ``index`` is still the grid state's); ``None`` otherwise.
+    names:
+        The free variables' names, one per entry of ``x`` (the space's; empty when unknown).
+
+    Two results are equal when every field is (``x`` and ``x_grid`` element by element).
     """
 
     problem: str
     method: str
-    x: tuple[float, ...]
+    x: np.ndarray
     index: int
     fun: float
     objective: float
@@ -205,22 +217,46 @@ class SearchResult:
     message: str = ""
     history: tuple[dict[str, Any], ...] = field(default_factory=tuple)
     info: dict[str, Any] = field(default_factory=dict)
-    x_grid: tuple[float, ...] | None = None
+    x_grid: np.ndarray | None = None
     fun_grid: float | None = None
+    names: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "x", tuple(float(v) for v in self.x))
+        object.__setattr__(self, "x", _frozen_floats(self.x))
         if self.x_grid is not None:
-            object.__setattr__(self, "x_grid", tuple(float(v) for v in self.x_grid))
+            object.__setattr__(self, "x_grid", _frozen_floats(self.x_grid))
+        object.__setattr__(self, "names", tuple(str(n) for n in self.names))
+        if self.names and len(self.names) != self.x.size:
+            raise ValueError(f"names: expected {self.x.size} names (one per value of x), got {len(self.names)}")
         if self.fun_grid is not None:
             object.__setattr__(self, "fun_grid", float(self.fun_grid))
         object.__setattr__(self, "index", int(self.index))
         object.__setattr__(self, "history", tuple(self.history))
 
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, SearchResult):
+            return NotImplemented
+        for f in dataclasses.fields(self):
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+                if a is None or b is None or not np.array_equal(a, b):
+                    return False
+            elif not (a is b or a == b):
+                return False
+        return True
+
+    __hash__ = None  # type: ignore[assignment]  # mutable fields (info, x): unhashable, as before
+
     # scipy-style conveniences
     @property
     def nit(self) -> int:
         return len(self.history)
+
+    @property
+    def x_named(self) -> dict[str, float]:
+        """``{name: value}`` for every free variable (``x0, x1, ...`` when the names are unknown)."""
+        names = self.names or tuple(f"x{i}" for i in range(self.x.size))
+        return {n: float(v) for n, v in zip(names, self.x.tolist(), strict=True)}
 
     def replace(self, **changes: Any) -> SearchResult:
         return dataclasses.replace(self, **changes)
@@ -270,6 +306,13 @@ class SearchResult:
         if self.message:
             lines.append(self.message)
         return "\n".join(lines)
+
+
+def _frozen_floats(values: Any) -> np.ndarray:
+    """``values`` as a new read-only 1-d float array."""
+    a = np.array(values, dtype=float).reshape(-1)
+    a.setflags(write=False)
+    return a
 
 
 class _Ranked(Protocol):
@@ -340,7 +383,7 @@ def from_finalists(
     if order.size == 0:
         first = space.values_of_digits(np.zeros(space.ndim, dtype=np.int64))
         return SearchResult(
-            problem=problem.name, method=method, x=tuple(first), index=0, fun=math.inf,
+            problem=problem.name, method=method, x=first, names=tuple(space.names), index=0, fun=math.inf,
             objective=float(problem.objective(math.inf)), objective_name=problem.objective_name,
             nfev=int(nfev), oracle_calls=oracle_calls, circuits_run=circuits_run, shots=shots, seed=seed,
             wall_time_s=wall_time_s, success=False, message=message or no_feasible_message(searched, space.size),
@@ -360,14 +403,14 @@ def from_finalists(
         },)
     feasible = bool(np.isfinite(fun))
     return SearchResult(
-        problem=problem.name, method=method, x=tuple(vals[best]), index=int(idx[order[best]]), fun=fun,
+        problem=problem.name, method=method, x=vals[best], names=tuple(space.names), index=int(idx[order[best]]), fun=fun,
         objective=float(problem.objective(fun)), objective_name=problem.objective_name,
         nfev=int(nfev), oracle_calls=int(oracle_calls), circuits_run=int(circuits_run), shots=int(shots),
         seed=seed, wall_time_s=float(wall_time_s), success=feasible,
         message=message or ("" if feasible else no_feasible_message(searched, space.size)), history=hist, info=info)
 
 
-def _on_grid(space: SearchSpace, x: Sequence[float]) -> bool:
+def _on_grid(space: SearchSpace, x: Sequence[float] | np.ndarray) -> bool:
     """Whether the values ``x`` are a state of ``space``."""
     try:
         space.digits_of_values(np.asarray(x, dtype=float))
@@ -413,7 +456,7 @@ def combine_stages(first: SearchResult, second: SearchResult, *, problem: str, m
     else:
         message = ""
     return SearchResult(
-        problem=problem, method=method, x=best.x, index=best.index, fun=best.fun, objective=best.objective,
+        problem=problem, method=method, x=best.x, names=best.names, index=best.index, fun=best.fun, objective=best.objective,
         objective_name=best.objective_name, nfev=first.nfev + second.nfev,
         oracle_calls=first.oracle_calls + second.oracle_calls, circuits_run=first.circuits_run + second.circuits_run,
         shots=first.shots + second.shots, seed=seed, wall_time_s=first.wall_time_s + second.wall_time_s,

@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from .._two_stage import two_stage
+from .._validation import accepts_seed
 from ..problems.base import Problem
 from ..result import SearchResult
 from ._exhaustive import exhaustive
@@ -15,6 +16,7 @@ from ._random import random_search
 __all__ = ["hybrid"]
 
 
+@accepts_seed
 def hybrid(
     problem: Problem,
     n_samples: int | None = None,

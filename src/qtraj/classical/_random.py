@@ -9,13 +9,14 @@ import numpy as np
 
 from .._interrupt import interruptible
 from .._limits import check_memory, fmt_count
-from .._validation import check_positive_int, seeded
+from .._validation import accepts_seed, check_positive_int, seeded
 from ..problems.base import Problem
 from ..result import SearchResult, from_finalists
 
 __all__ = ["random_search"]
 
 
+@accepts_seed
 @interruptible()
 def random_search(problem: Problem, n_samples: int | None = None, rng: Any = None, *, finalists: int = 8) -> SearchResult:
     """Method II (the paper's Algorithm 1): ``n_samples`` distinct states drawn uniformly.

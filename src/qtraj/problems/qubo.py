@@ -5,17 +5,9 @@ Not one of the paper's problems: the common ground with Grover Adaptive Search
 separable cost (terms on one or two variables) for the separable oracle.
 
 :meth:`QUBOProblem.from_quadratic_program` reads a qiskit-optimization
-``QuadraticProgram`` (the optional extra ``pip install qtraj[optimization]``)::
-
-    import qtraj
-    from qiskit_optimization import QuadraticProgram
-    qp = QuadraticProgram("maxcut-ish")
-    for v in "abc":
-        qp.binary_var(v)
-    qp.maximize(linear={"a": 1, "b": 2}, quadratic={("a", "b"): -3, ("b", "c"): 1})
-    prob = QUBOProblem.from_quadratic_program(qp)
-    res = qtraj.solve(prob, "durr-hoyer", backend="ideal", rng=0)
-    res.objective        # the QuadraticProgram's own objective value (here maximized)
+``QuadraticProgram`` (the optional extra ``pip install qtraj[optimization]``); for integer
+variables and constraints, :class:`qtraj.optimization.DurrHoyerOptimizer` converts and maps
+back.
 """
 
 from __future__ import annotations
@@ -77,8 +69,24 @@ class QUBOProblem(Problem):
         ``maximize=True`` (qtraj minimizes ``-f``; ``result.objective`` is the program's own
         objective value, ``qp.objective.evaluate(result.x)``). Integer or continuous variables
         and constraints are refused: convert them first with
-        ``qiskit_optimization.converters.QuadraticProgramToQubo``. Needs the optional extra
-        ``pip install qtraj[optimization]``.
+        ``qiskit_optimization.converters.QuadraticProgramToQubo``, or solve the program with
+        :class:`qtraj.optimization.DurrHoyerOptimizer`, which converts and maps back. Needs the
+        optional extra ``pip install qtraj[optimization]``.
+
+        Examples
+        --------
+        >>> import qtraj
+        >>> from qiskit_optimization import QuadraticProgram
+        >>> qp = QuadraticProgram("maxcut-ish")
+        >>> for v in "abc":
+        ...     _ = qp.binary_var(v)
+        >>> qp.maximize(linear={"a": 1, "b": 2}, quadratic={("a", "b"): -3, ("b", "c"): 1})
+        >>> prob = qtraj.QUBOProblem.from_quadratic_program(qp)
+        >>> res = qtraj.solve(prob, "durr-hoyer", backend="ideal", seed=0)
+        >>> res.x_named                      # result.x is an ndarray in the program's variable order
+        {'a': 0.0, 'b': 1.0, 'c': 1.0}
+        >>> res.objective, float(qp.objective.evaluate(res.x))   # the program's own (maximized) objective
+        (3.0, 3.0)
         """
         try:
             from qiskit_optimization import QuadraticProgram

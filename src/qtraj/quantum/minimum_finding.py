@@ -37,7 +37,14 @@ import numpy as np
 
 from .._limits import CircuitTooLarge, check_memory, fmt_count, memory_budget
 from .._two_stage import two_stage
-from .._validation import ArgumentTypeError, as_generator, check_float, check_positive_int, seeded
+from .._validation import (
+    ArgumentTypeError,
+    accepts_seed,
+    as_generator,
+    check_float,
+    check_positive_int,
+    seeded,
+)
 from ..problems.base import Problem
 from ..result import SearchResult, from_finalists
 from .constants import DEFAULT_LAMBDA, DEFAULT_MAX_VALUE_BITS
@@ -362,6 +369,7 @@ class _progress_bar:
             self.bar.close()
 
 
+@accepts_seed
 def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam: float = DEFAULT_LAMBDA,
                strategy: str = "auto", resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS,
                budget: float | str | None = None, layout: IndexLayout | None = None,
@@ -422,6 +430,7 @@ def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam:
         searched=layout.num_states if table_infeasible else min(run.nfev, problem.space.size - 1))
 
 
+@accepts_seed
 def quantum_random(problem: Problem, n_samples: int | None = None, *, backend: Any = "auto", rng: Any = None,
                    lam: float = DEFAULT_LAMBDA, resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS,
                    budget: float | str | None = None, max_memory_bytes: int | None = None,
@@ -446,6 +455,7 @@ def quantum_random(problem: Problem, n_samples: int | None = None, *, backend: A
     return res.replace(method="quantum-random", seed=seed, info=info)
 
 
+@accepts_seed
 def quantum_hybrid(problem: Problem, n_samples: int | None = None, radius: Any = None, step: Any = None, *,
                    backend: Any = "auto", rng: Any = None, lam: float = DEFAULT_LAMBDA, resolution: float | None = None,
                    max_value_bits: int = DEFAULT_MAX_VALUE_BITS, refine_budget: int = 10**6,
