@@ -56,7 +56,7 @@ def test_each_method_function_takes_seed(prob, func, kw):
     _same_run(func(prob, seed=gen_a, **kw), func(prob, rng=gen_b, **kw))  # a Generator too
     with pytest.raises(ValueError, match=r"^seed, rng"):
         func(prob, seed=5, rng=6, **kw)
-    assert inspect.signature(func).parameters["seed"].kind is inspect.Parameter.KEYWORD_ONLY
+    assert func.accepts_seed is True and "rng" in inspect.signature(func).parameters
 
 
 def test_positional_rng_and_seed_conflict(prob):

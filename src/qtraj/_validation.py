@@ -69,7 +69,7 @@ def accepts_seed(func: _F) -> _F:
 
     ``seed`` takes what ``rng`` takes (an int, a ``numpy.random.Generator`` or ``None``) and
     means the same; giving both (neither ``None``) raises ``ValueError`` naming the two. The
-    wrapped function's signature shows ``seed`` as a keyword-only parameter.
+    wrapper has the attribute ``accepts_seed = True``; its signature is ``func``'s.
 
     Examples
     --------
@@ -100,10 +100,7 @@ def accepts_seed(func: _F) -> _F:
                     kwargs["rng"] = seed
         return func(*args, **kwargs)
 
-    params = list(sig.parameters.values())
-    at = next((i for i, q in enumerate(params) if q.kind is inspect.Parameter.VAR_KEYWORD), len(params))
-    params.insert(at, inspect.Parameter("seed", inspect.Parameter.KEYWORD_ONLY, default=None, annotation="Any"))
-    wrapper.__signature__ = sig.replace(parameters=params)  # type: ignore[attr-defined]
+    wrapper.accepts_seed = True  # type: ignore[attr-defined]  # the signature shown stays func's (autodoc reads its source)
     return cast(_F, wrapper)
 
 
