@@ -13,6 +13,8 @@ Subpackages, in the order data flows: :mod:`qtraj.space` (the N states) ->
 search costs, beside the classical one) -> :mod:`qtraj.result` ->
 :mod:`qtraj.methods` (the method table, ``solve``) -> :mod:`qtraj.plotting`,
 :mod:`qtraj.reproduce`, :mod:`qtraj.cli`. No function shadows a submodule.
+:mod:`qtraj.optimization` (the extra ``optimization``: ``DurrHoyerOptimizer``, a drop-in for
+qiskit-optimization's ``GroverOptimizer``) is imported only when asked for.
 """
 
 from importlib.metadata import PackageNotFoundError
