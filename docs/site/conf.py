@@ -59,6 +59,7 @@ API_PAGES: list[tuple[str, list[str] | str]] = [
     ("qtraj.reversible", "*"),
     ("qtraj.quantum", "*"),
     ("qtraj.estimation", "*"),
+    ("qtraj.optimization", []),
     ("qtraj.plotting", []),
     ("qtraj.reproduce", []),
 ]

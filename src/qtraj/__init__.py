@@ -13,6 +13,8 @@ Subpackages, in the order data flows: :mod:`qtraj.space` (the N states) ->
 search costs, beside the classical one) -> :mod:`qtraj.result` ->
 :mod:`qtraj.methods` (the method table, ``solve``) -> :mod:`qtraj.plotting`,
 :mod:`qtraj.reproduce`, :mod:`qtraj.cli`. No function shadows a submodule.
+:mod:`qtraj.optimization` (the extra ``optimization``: ``DurrHoyerOptimizer``, a drop-in for
+qiskit-optimization's ``GroverOptimizer``) is imported only when asked for.
 """
 
 from importlib.metadata import PackageNotFoundError
@@ -29,6 +31,7 @@ if TYPE_CHECKING:  # the names below load lazily (PEP 562): ``import qtraj`` its
     )
     from .estimation import estimate_resources
     from .methods import METHODS, Method, Option, solve
+    from .plotting import plot_result
     from .problems import (
         CAPABILITIES,
         PRESETS,
@@ -55,20 +58,29 @@ if TYPE_CHECKING:  # the names below load lazily (PEP 562): ``import qtraj`` its
         tabulate_term,
     )
     from .quantum import (
+        DEFAULT_LAMBDA,
+        DEFAULT_MAX_VALUE_BITS,
+        AerBackend,
         DHRun,
         DHStatistics,
         DiffusionGate,
         FaultTolerantModel,
         GroverIterateGate,
         IdealBackend,
+        QuantizedCost,
         RankBackend,
         ThresholdOracleGate,
+        amplification_problem,
+        decode_counts,
         dh_budget,
         dh_statistics,
         diffusion,
         durr_hoyer,
         export,
         grover_iterate,
+        grover_iterations,
+        marking_cost,
+        marking_oracle,
         problem_cost,
         quantum_hybrid,
         quantum_random,
@@ -83,15 +95,16 @@ if TYPE_CHECKING:  # the names below load lazily (PEP 562): ``import qtraj`` its
 
 #: the public submodules, importable as attributes of the package
 _SUBMODULES = frozenset({"space", "result", "problems", "classical", "quantum", "estimation", "methods", "polish",
-                         "plotting", "reproduce", "cli"})
+                         "plotting", "reproduce", "cli", "optimization"})
 
 #: public name -> the submodule that defines it (imported on first use)
 _LAZY: dict[str, str] = {
     **dict.fromkeys(['ExhaustiveTooLarge', 'dynamic_programming', 'exhaustive', 'hybrid', 'random_search'], "classical"),
     **dict.fromkeys(['METHODS', 'Method', 'Option', 'solve'], "methods"),
     **dict.fromkeys(['CAPABILITIES', 'PRESETS', 'Brachistochrone', 'Cycloid', 'GridProblem', 'Isoperimetric', 'IsoperimetricLagrange', 'MoonLanding', 'MoonPhysics', 'PaperRecord', 'PiecewiseLinearBrachistochrone', 'PolynomialBrachistochrone', 'Preset', 'Problem', 'QUBOProblem', 'SearchDefaults', 'Semicircle', 'Term', 'coefficient_family', 'get_problem', 'lagrange_family', 'list_presets', 'tabulate_term'], "problems"),
-    **dict.fromkeys(['DHRun', 'DHStatistics', 'DiffusionGate', 'FaultTolerantModel', 'GroverIterateGate', 'IdealBackend', 'RankBackend', 'ThresholdOracleGate', 'dh_budget', 'dh_statistics', 'diffusion', 'durr_hoyer', 'export', 'grover_iterate', 'problem_cost', 'quantum_hybrid', 'quantum_random', 'rank_model_statistics', 'resources', 'search_circuit', 'state_preparation', 'threshold_oracle'], "quantum"),
+    **dict.fromkeys(['DEFAULT_LAMBDA', 'DEFAULT_MAX_VALUE_BITS', 'AerBackend', 'DHRun', 'DHStatistics', 'DiffusionGate', 'FaultTolerantModel', 'GroverIterateGate', 'IdealBackend', 'QuantizedCost', 'RankBackend', 'ThresholdOracleGate', 'amplification_problem', 'decode_counts', 'dh_budget', 'dh_statistics', 'diffusion', 'durr_hoyer', 'export', 'grover_iterate', 'grover_iterations', 'marking_cost', 'marking_oracle', 'problem_cost', 'quantum_hybrid', 'quantum_random', 'rank_model_statistics', 'resources', 'search_circuit', 'state_preparation', 'threshold_oracle'], "quantum"),
     **dict.fromkeys(['estimate_resources'], "estimation"),
+    **dict.fromkeys(['plot_result'], "plotting"),
     **dict.fromkeys(['SearchResult'], "result"),
     **dict.fromkeys(['SearchSpace'], "space"),
 }
@@ -134,8 +147,12 @@ __all__ = [
     # quantum circuits and statistics
     "state_preparation", "threshold_oracle", "diffusion", "grover_iterate", "ThresholdOracleGate", "DiffusionGate",
     "GroverIterateGate", "search_circuit", "resources",
-    "problem_cost", "export", "IdealBackend", "RankBackend", "DHRun", "DHStatistics", "dh_statistics",
-    "rank_model_statistics", "dh_budget",
+    "problem_cost", "QuantizedCost", "export", "decode_counts", "AerBackend", "IdealBackend", "RankBackend", "DHRun",
+    "DHStatistics", "dh_statistics", "rank_model_statistics", "dh_budget", "DEFAULT_LAMBDA", "DEFAULT_MAX_VALUE_BITS",
+    # qiskit-algorithms interop (qtraj.optimization: the qiskit-optimization drop-in)
+    "amplification_problem", "marking_cost", "marking_oracle", "grover_iterations",
+    # figures
+    "plot_result",
     # what a quantum search costs
     "estimate_resources", "FaultTolerantModel",
     "__version__",

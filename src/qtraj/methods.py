@@ -25,10 +25,11 @@ from ._validation import ArgumentTypeError
 from .classical import dynamic_programming, exhaustive, hybrid, random_search
 from .problems.base import CAPABILITIES, Problem
 from .problems.registry import get_problem
+from .quantum.constants import DEFAULT_LAMBDA, DEFAULT_MAX_VALUE_BITS
 from .quantum.minimum_finding import durr_hoyer, quantum_hybrid, quantum_random
 from .result import SearchResult
 
-__all__ = ["Option", "Method", "METHODS", "solve", "method_names"]
+__all__ = ["Option", "Method", "METHODS", "solve"]
 
 #: the value kinds an option may have (how the command line parses it)
 KINDS = ("int", "float", "str", "bool", "floats")
@@ -116,9 +117,10 @@ _BACKEND = _opt("backend", "str", "quantum backend: aer (gate-level on AerSimula
                 "generic (a device-like target: Qiskit's GenericBackendV2, routed ISA circuits, noiseless) or auto "
                 "(Aer when the circuit has <= 19 qubits, else ideal), or fake_NAME (an IBM calibrated fake device: "
                 "routed, with its noise; the 'devices' extra); the API also takes any Qiskit BackendV2 or BaseSamplerV2")
-_LAM = _opt("lam", "float", "Dürr–Høyer's growth factor lambda (> 1; default 1.34)")
+_LAM = _opt("lam", "float", f"Dürr–Høyer's growth factor lambda (> 1; default {DEFAULT_LAMBDA})")
 _RESOLUTION = _opt("resolution", "float", "cost units per integer step of the oracle (default: automatic)")
-_VALUE_BITS = _opt("max_value_bits", "int", "the most value-register bits of the automatic resolution")
+_VALUE_BITS = _opt("max_value_bits", "int", "the most value-register bits of the automatic resolution "
+                   f"(default {DEFAULT_MAX_VALUE_BITS})")
 _BUDGET = _opt("budget", "str", "Grover rotations before stopping: a number, or 'K sqrt(N)' "
                "(default 22.5 sqrt(N) + 1.4 log2(N)^2)")
 _MEMORY = _opt("max_memory_bytes", "int", "refuse circuits whose statevector needs more memory (bytes)")
@@ -182,11 +184,6 @@ _WITH_POLISH: tuple[Method, ...] = tuple(dataclasses.replace(m, options=(*m.opti
 METHODS: Mapping[str, Method] = MappingProxyType({m.name: m for m in _WITH_POLISH})
 
 
-def method_names() -> list[str]:
-    """The method names, in the table's order."""
-    return list(METHODS)
-
-
 def solve(problem: Problem | str, method: str = "exhaustive", **options: Any) -> SearchResult:
     """Solve ``problem`` (a :class:`~qtraj.problems.Problem` or a preset name) with ``method``.
 
@@ -194,7 +191,8 @@ def solve(problem: Problem | str, method: str = "exhaustive", **options: Any) ->
     ``durr-hoyer`` (IV), ``quantum-random`` (V), ``quantum-hybrid`` (VI), ``dp``
     (separable problems), ``exact`` and ``branch-and-bound`` (where the family has one).
     Options are the method's (:attr:`Method.options`); an option the method does not
-    declare raises ``TypeError`` naming the accepted ones. ``polish=True`` (every method)
+    declare raises ``TypeError`` naming the accepted ones. ``seed=`` is ``rng=`` for every random
+    method (an int or a ``numpy.random.Generator``; both given: ``ValueError``). ``polish=True`` (every method)
     polishes the best grid state afterwards with a bounded local method
     (:func:`qtraj.polish.polish_result`): ``x``/``fun`` are then the polished, off-grid
     values and ``x_grid``/``fun_grid`` the grid optimum.
@@ -207,6 +205,13 @@ def solve(problem: Problem | str, method: str = "exhaustive", **options: Any) ->
         m = METHODS[method]
     except (KeyError, TypeError):
         raise ValueError(f"method: unknown {method!r}; choose from {', '.join(METHODS)}") from None
+    if "seed" in options and "rng" in m.option_names:  # seed= is rng= (SciPy's and Qiskit's name)
+        seed = options.pop("seed")
+        if seed is not None and options.get("rng") is not None:
+            raise ValueError(f"seed, rng: give one of them (they are the same), not both "
+                             f"(seed={seed!r}, rng={options['rng']!r})")
+        if seed is not None:
+            options["rng"] = seed
     m.check(problem, options)
     polish = bool(options.pop("polish", False) or False)
     result = m.func(problem, **options)
