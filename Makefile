@@ -12,7 +12,7 @@ $(BIN)/python:
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
 $(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e ".[test,dev,optimization,docs,stacks,polish,cluster,algorithms,devices]"
+	$(BIN)/python -m pip install --quiet -e ".[test,dev,optimization,docs,stacks,polish,cluster,algorithms,devices,estimators]"
 	touch $(STAMP)
 
 demo: $(STAMP)

@@ -9,8 +9,8 @@
     qtraj export-reference [circuits]
     qtraj decode FILE.json COUNTS.json [--json] [--bit-order msb-first|lsb-first] [--q-y Q] [--top K]
     qtraj reproduce [--out DIR] [--quick] [--seeds S] [--aer-seeds S] [--certify] [--render]
-    qtraj resources PRESET [--oracle table|separable|arithmetic] [--json] [--precision EPS] [--cycle-time S]
-                [--error-rate P] [--error-budget B] [--factories K] [--fast] [--levels L]
+    qtraj resources PRESET [--oracle table|separable|arithmetic] [--estimator builtin,qsharp,qualtran] [--json]
+                [--precision EPS] [--cycle-time S] [--error-rate P] [--error-budget B] [--factories K] [--fast] [--levels L]
 
 Exit statuses (every error is one line on stderr, ``qtraj: error: ...``, no traceback):
 
@@ -489,7 +489,11 @@ def cmd_resources(args: argparse.Namespace) -> int:
                             ("error_budget", args.error_budget), ("factories", args.factories)) if v is not None}
     model = FaultTolerantModel(**kw)
     problem = get_problem(args.preset, **_overrides(args))
-    est = estimate_resources(problem, args.oracle, precision=args.precision, model=model, exact_table=not args.fast)
+    try:
+        est = estimate_resources(problem, args.oracle, precision=args.precision, model=model, exact_table=not args.fast,
+                                 estimator=args.estimator)
+    except ImportError as exc:  # an external estimator without its extra: one line, naming the extra
+        raise ValueError(str(exc)) from None
     if args.json:
         from .result import to_jsonable
 
@@ -577,6 +581,10 @@ def build_parser() -> argparse.ArgumentParser:
     pq.add_argument("--factories", type=int, help="magic-state factories in parallel (default 1)")
     pq.add_argument("--fast", action="store_true",
                     help="count the table oracle generically (every parity active: an upper bound) instead of tabulating it")
+    pq.add_argument("--estimator", default="builtin", metavar="NAME[,NAME]",
+                    help="fault-tolerant estimators of the run, side by side: builtin (qtraj's model, always), qsharp "
+                    "(the Azure Quantum Resource Estimator, local) and qualtran (Qualtran's Gidney-Fowler model); "
+                    "the last two need the 'estimators' extra")
     pq.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     pq.set_defaults(func=cmd_resources)
 

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from typing import Any
 
 from .._validation import check_float, check_int
@@ -83,6 +84,41 @@ def arithmetic_oracle(problem: Problem, best_two: Sequence[Sequence[int]] | None
         pair = _best_two(problem)["digits"] if best_two is None else best_two
         precision = arithmetic_precision(problem, pair)
     return arithmetic_counts(problem, precision)
+
+
+def _check_estimators(estimator: str | Sequence[str]) -> tuple[str, ...]:
+    """The external estimators asked for (``builtin`` is always run)."""
+    from .estimators import ESTIMATORS
+
+    names = (estimator,) if isinstance(estimator, str) else tuple(estimator)
+    out = []
+    for e in names:
+        for part in str(e).split(","):
+            part = part.strip()
+            if part not in ESTIMATORS:
+                raise ValueError(f"estimator: unknown {part!r}; expected one or more of {', '.join(ESTIMATORS)}")
+            if part != "builtin" and part not in out:
+                out.append(part)
+    return tuple(out)
+
+
+def _external(o: OracleEstimate, ests: Sequence[str], model: FaultTolerantModel,
+              params: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Each external estimator on the run counts of ``o`` (an estimator's refusal is recorded, not raised)."""
+    from .estimators import LogicalCounts, physical_estimate
+
+    res: dict[str, dict[str, Any]] = {}
+    for e in ests:
+        res[e] = {}
+        for key in ("to_find", "spent"):
+            try:
+                pe = physical_estimate(LogicalCounts.from_run(o, key), e, model=model, params=params.get(e))
+                res[e][key] = pe.to_dict()
+            except ImportError:
+                raise
+            except Exception as exc:  # noqa: BLE001 - an external estimator's refusal, reported per run
+                res[e][key] = {"error": f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
+    return res
 
 
 def _check_families(oracle: str | Sequence[str] | None) -> tuple[str, ...]:
@@ -188,7 +224,8 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
                        calls: Mapping[str, Any] | Any | None = None, classical: Mapping[str, Any] | float | None = None,
                        seeds: int = 100, exact_table: bool = True, max_table_qubits: int = MAX_TABLE_QUBITS,
                        best_two: Sequence[Sequence[int]] | None = None, reference: Sequence[float] | None = None,
-                       max_classical_seconds: float = 60.0) -> ResourceEstimate:
+                       max_classical_seconds: float = 60.0, estimator: str | Sequence[str] = "builtin",
+                       estimator_params: Mapping[str, Mapping[str, Any]] | None = None) -> ResourceEstimate:
     """Logical resources of Method IV on ``problem`` per oracle family, per call and per run, and the wall time.
 
     ``problem``: a :class:`~qtraj.problems.base.Problem` or a preset name. ``oracle``: a family
@@ -202,7 +239,12 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
     :func:`~qtraj.estimation.classical_time.measure_classical` dict (default: measured now). ``exact_table=False`` counts the
     table oracle generically (fast; an upper bound). ``best_two`` / ``reference``: the digits of
     the grid's best two states, or the best state's values, for the arithmetic oracle's width
-    (default: found, see :func:`~qtraj.estimation.classical_time.best_two`).
+    (default: found, see :func:`~qtraj.estimation.classical_time.best_two`). ``estimator``:
+    ``builtin`` (the wall time of ``model``, always reported) and any of ``qsharp``,
+    ``qualtran`` (:mod:`qtraj.estimation.estimators`: the same run counts through the Azure
+    Quantum Resource Estimator or Qualtran's Gidney–Fowler model, in each family's
+    ``external``); ``estimator_params``: per external estimator its parameters (default its
+    own defaults).
     """
     from ..problems.registry import get_problem
 
@@ -211,6 +253,7 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
     if not isinstance(problem, Problem):
         raise TypeError(f"problem: expected a qtraj Problem or a preset name, got {type(problem).__name__}")
     fams = _check_families(oracle)
+    ests = _check_estimators(estimator)
     if precision is not None:
         precision = check_float("precision", precision, minimum=0.0, maximum=1.0, open_minimum=True)
     model = FaultTolerantModel() if model is None else model
@@ -233,6 +276,9 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
             out[fam] = _arith_estimate(problem, dh, model, precision, cl, best_two, reference)
         else:
             out[fam] = _circuit_estimate(problem, fam, dh, model, precision, cl, exact_table, max_table_qubits)
+    for fam, o in list(out.items()):
+        if o.available and ests:
+            out[fam] = replace(o, external=_external(o, ests, model, estimator_params or {}))
     notes = [TABLE_NOTE] if "table" in fams else []
     classical_json = {k: v for k, v in cl.items() if k != "result"}
     return ResourceEstimate(problem=problem.name, N=int(problem.space.size), levels=tuple(problem.space.levels),

@@ -38,6 +38,9 @@ class OracleEstimate:
     wall_time: dict[str, dict[str, Any]] = field(default_factory=dict)
     classical_first_s: float | None = None
     details: dict[str, Any] = field(default_factory=dict)
+    #: other fault-tolerant estimators on the same run counts: estimator -> {"to_find": ..., "spent": ...}
+    #: (:class:`~qtraj.estimation.estimators.PhysicalEstimate` as dicts, or ``{"error": ...}``)
+    external: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -82,6 +85,13 @@ class ResourceEstimate:
                        f"depth {pc['depth']:.3g}; per run (spent) T {run['t_count']:.3g}; "
                        f"wall time {_fmt_s(wt['wall_time_s'])} (d = {wt['code_distance']}, "
                        f"{wt['physical_qubits']:.3g} physical qubits, {wt['limited_by']}-limited)")
+            for est, runs in o.external.items():
+                e = runs["spent"]
+                if "error" in e:
+                    out.append(f"  {'':<10} {est}: n/a: {e['error']}")
+                    continue
+                out.append(f"  {'':<10} {est}: wall time {_fmt_s(e['wall_time_s'])} (d = {e['code_distance']}, "
+                           f"{e['physical_qubits']:.3g} physical qubits, {e['factories']} factories)")
         out += [f"  note: {n}" for n in self.notes]
         return out
 
