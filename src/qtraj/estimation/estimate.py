@@ -52,11 +52,14 @@ from ..quantum.counts import (
     arithmetic_counts,
     arithmetic_iterate,
     arithmetic_model,
+    arithmetic_oracle_circuit,
     arithmetic_precision,
+    circuit_gate_counts,
     counts_dict,
     layout_prep_counts,
     oracle_counts,
     run_counts,
+    with_diffusion,
 )
 from ..quantum.ft_model import T_PER_TOFFOLI, FaultTolerantModel, FTTime, t_per_rotation
 from ..quantum.layout import ProductLayout
@@ -191,32 +194,92 @@ def _circuit_estimate(problem: Problem, family: str, calls: Mapping[str, Any], m
                    cm.prep.counts, inc, calls, model, precision, details, first)
 
 
+def _arith_circuit(problem: Problem) -> tuple[Any, GateCounts, dict[str, Any]] | str:
+    """The family's reversible cost built into the arithmetic threshold oracle and counted, or why not.
+
+    Only through the declaration: a problem declaring ``"arithmetic"`` whose
+    :meth:`~qtraj.problems.base.Problem.reversible_cost` builds (``ValueError`` or
+    ``NotImplementedError`` from it: the reason is returned)."""
+    if not problem.supports("arithmetic"):
+        return f"{type(problem).__name__} does not declare the capability 'arithmetic'"
+    try:
+        rc = problem.reversible_cost()
+    except (ValueError, NotImplementedError) as exc:
+        return str(exc)
+    circ = arithmetic_oracle_circuit(rc)
+    gc, det = circuit_gate_counts(circ)
+    try:
+        from ..quantum import arithmetic as _generic  # type: ignore[attr-defined,unused-ignore]  # noqa: F401
+        builder = "qtraj.quantum.arithmetic.ArithmeticOracleGate"
+    except ImportError:
+        builder = "qtraj.quantum.counts: U, the carry comparison [c < t], CZ kickback, U^dagger (no used-code flags)"
+    det.update(builder=builder, word_bits=int(rc.word_bits), fraction_bits=int(rc.fraction_bits),
+               reversible_cost=dict(rc.info()))
+    return rc, gc, det
+
+
 def _arith_estimate(problem: Problem, calls: Mapping[str, Any], model: FaultTolerantModel, precision: float | None,
                     classical: Mapping[str, Any], best_two: Sequence[Sequence[int]] | None,
-                    reference: Sequence[float] | None) -> OracleEstimate:
+                    reference: Sequence[float] | None, max_circuit_toffolis: float) -> OracleEstimate:
+    """The arithmetic oracle counted from its circuit where the family builds one (and the model prices it at no
+    more than ``max_circuit_toffolis``), else from the family's cost model; both side by side where both exist."""
+    layout = ProductLayout(problem.space)
+    n = layout.num_qubits
+    ar: ArithmeticOracle | None = None
+    why_model = None
+    how = None
     try:
         arithmetic_model(problem)
     except ValueError as exc:
-        return OracleEstimate(family="arithmetic", available=False, reason=str(exc).split(": ", 1)[-1])
-    if best_two is None:
-        found = _best_two(problem, reference=reference, classical=classical)
-        pair, how = found["digits"], found["how"]
+        why_model = str(exc).split(": ", 1)[-1]
+    if why_model is None:
+        if best_two is None:
+            found = _best_two(problem, reference=reference, classical=classical)
+            pair, how = found["digits"], found["how"]
+        else:
+            pair, how = [list(map(int, s)) for s in best_two], "given"
+        ar = arithmetic_oracle(problem, precision=arithmetic_precision(problem, pair))
+    built: tuple[Any, GateCounts, dict[str, Any]] | str
+    if ar is not None and ar.toffolis > max_circuit_toffolis:
+        built = (f"not built: the model prices the oracle at {ar.toffolis:,} Toffolis, above max_circuit_toffolis = "
+                 f"{max_circuit_toffolis:,.0f}")
     else:
-        pair, how = [list(map(int, s)) for s in best_two], "given"
-    ar = arithmetic_oracle(problem, precision=arithmetic_precision(problem, pair))
-    layout = ProductLayout(problem.space)
-    call, prep_c, n = arithmetic_iterate(ar, layout_prep_counts(layout), layout.num_qubits)
-    anc = max(ar.workspace_qubits, n - 2)
+        built = _arith_circuit(problem)
+    if ar is None and isinstance(built, str):
+        return OracleEstimate(family="arithmetic", available=False, reason=why_model)
+    prep = layout_prep_counts(layout)
+    details: dict[str, Any] = {"diffusion": "A^dagger, X, a multi-controlled Z from n - 2 temporary ANDs (Gidney 2018), X, A"}
+    if ar is not None:
+        details.update({"word_bits": ar.word_bits, "fraction_bits": ar.fraction_bits, "integer_bits": ar.integer_bits,
+                        "precision_from": how, "best_two": ar.precision, "toffolis_by_operation": ar.breakdown,
+                        "construction": ar.construction, "cnots_and_depth": (
+                            f"a model: {ArithmeticOracle.CX_PER_TOFFOLI} CNOTs and {ArithmeticOracle.LAYERS_PER_TOFFOLI} "
+                            "logical layers per Toffoli of the ripple-carry steps")})
+    if isinstance(built, str):
+        assert ar is not None
+        details["circuit"] = built
+        call, prep_c, _ = arithmetic_iterate(ar, prep, n)
+        anc = max(ar.workspace_qubits, n - 2)
+        source, oracle_c = "cost model", ar.counts()
+    else:
+        _, oracle_c, det = built
+        details["circuit"] = det
+        call, prep_c = with_diffusion(oracle_c, prep, n), prep
+        anc = max(det["qubits"] - n, n - 2)
+        source = "circuit"
+        if ar is not None:
+            m = arithmetic_model(problem)
+            tof_same, _, ws_same = m.toffolis(det["word_bits"], det["fraction_bits"], n)
+            details["model_vs_circuit"] = {
+                "circuit_toffolis": oracle_c.toffolis, "circuit_qubits": det["qubits"],
+                "model_toffolis_at_circuit_width": tof_same, "model_qubits_at_circuit_width": n + ws_same,
+                "circuit_over_model_toffolis": oracle_c.toffolis / tof_same if tof_same else math.inf,
+                "model_toffolis_at_model_width": ar.toffolis, "model_word_bits": ar.word_bits,
+                "circuit_word_bits": det["word_bits"]}
     inc = {"depth": float(call.depth), "rotation": float(call.rotation_depth), "t": float(call.t_depth),
            "toffoli": float(call.toffoli_depth)}
-    details = {"word_bits": ar.word_bits, "fraction_bits": ar.fraction_bits, "integer_bits": ar.integer_bits,
-               "precision_from": how, "best_two": ar.precision, "toffolis_by_operation": ar.breakdown,
-               "construction": ar.construction, "cnots_and_depth": (
-                   f"a model: {ArithmeticOracle.CX_PER_TOFFOLI} CNOTs and {ArithmeticOracle.LAYERS_PER_TOFFOLI} logical "
-                   "layers per Toffoli of the ripple-carry steps"),
-               "diffusion": "A^dagger, X, a multi-controlled Z from n - 2 temporary ANDs (Gidney 2018), X, A"}
-    return _finish("arithmetic", "cost model", {"index": n, "value": 0, "ancilla": anc, "total": n + anc}, call,
-                   ar.counts(), prep_c, inc, calls, model, precision, details)
+    return _finish("arithmetic", source, {"index": n, "value": 0, "ancilla": anc, "total": n + anc}, call,
+                   oracle_c, prep_c, inc, calls, model, precision, details)
 
 
 def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | None = None, *,
@@ -225,7 +288,8 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
                        seeds: int = 100, exact_table: bool = True, max_table_qubits: int = MAX_TABLE_QUBITS,
                        best_two: Sequence[Sequence[int]] | None = None, reference: Sequence[float] | None = None,
                        max_classical_seconds: float = 60.0, estimator: str | Sequence[str] = "builtin",
-                       estimator_params: Mapping[str, Mapping[str, Any]] | None = None) -> ResourceEstimate:
+                       estimator_params: Mapping[str, Mapping[str, Any]] | None = None,
+                       max_circuit_toffolis: float = 1e5) -> ResourceEstimate:
     """Logical resources of Method IV on ``problem`` per oracle family, per call and per run, and the wall time.
 
     ``problem``: a :class:`~qtraj.problems.base.Problem` or a preset name. ``oracle``: a family
@@ -244,7 +308,12 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
     ``qualtran`` (:mod:`qtraj.estimation.estimators`: the same run counts through the Azure
     Quantum Resource Estimator or Qualtran's Gidney–Fowler model, in each family's
     ``external``); ``estimator_params``: per external estimator its parameters (default its
-    own defaults).
+    own defaults). The arithmetic oracle is **counted from its circuit** (the family's
+    :meth:`~qtraj.problems.base.Problem.reversible_cost` built into the threshold oracle and
+    transpiled as the export writes it: ``source: "circuit"``, the counts in
+    ``details["circuit"]`` and the model beside them in ``details["model_vs_circuit"]``)
+    wherever it builds and the model prices it at no more than ``max_circuit_toffolis``
+    Toffolis; beyond, or where the family builds none, the model (``source: "cost model"``).
     """
     from ..problems.registry import get_problem
 
@@ -273,7 +342,7 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
     out: dict[str, OracleEstimate] = {}
     for fam in fams:
         if fam == "arithmetic":
-            out[fam] = _arith_estimate(problem, dh, model, precision, cl, best_two, reference)
+            out[fam] = _arith_estimate(problem, dh, model, precision, cl, best_two, reference, max_circuit_toffolis)
         else:
             out[fam] = _circuit_estimate(problem, fam, dh, model, precision, cl, exact_table, max_table_qubits)
     for fam, o in list(out.items()):

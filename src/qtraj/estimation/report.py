@@ -85,6 +85,14 @@ class ResourceEstimate:
                        f"depth {pc['depth']:.3g}; per run (spent) T {run['t_count']:.3g}; "
                        f"wall time {_fmt_s(wt['wall_time_s'])} (d = {wt['code_distance']}, "
                        f"{wt['physical_qubits']:.3g} physical qubits, {wt['limited_by']}-limited)")
+            circ = o.details.get("circuit")
+            if isinstance(circ, dict):
+                mv = o.details.get("model_vs_circuit")
+                out.append(f"  {'':<10} counted from the circuit ({circ['word_bits']}-bit words): {circ['qubits']} qubits, "
+                           f"{circ['ccx']:,} CCX, {circ['cx']:,} CX, {circ['cz']} CZ, {circ['x']:,} X, depth "
+                           f"{circ['depth']:,}, T {circ['t_count_as_written']:,} as written ({circ['t_per_ccx']} per CCX)"
+                           + (f"; the model at that width: {mv['model_toffolis_at_circuit_width']:,} Toffolis "
+                              f"(circuit / model {mv['circuit_over_model_toffolis']:.3g})" if mv else ""))
             for est, runs in o.external.items():
                 e = runs["spent"]
                 if "error" in e:

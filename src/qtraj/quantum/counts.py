@@ -73,7 +73,8 @@ from .oracles import parity_terms, walsh_coefficients
 
 __all__ = [
     "MAX_TABLE_QUBITS", "GateCounts", "CircuitModel", "ArithmeticOracle", "oracle_counts", "arithmetic_model",
-    "arithmetic_precision", "arithmetic_counts", "arithmetic_iterate", "prep_counts", "layout_prep_counts", "run_counts", "counts_dict",
+    "arithmetic_precision", "arithmetic_counts", "arithmetic_iterate", "prep_counts", "layout_prep_counts", "run_counts", "counts_dict", "arithmetic_oracle_circuit", "with_diffusion",
+    "circuit_gate_counts", "T_PER_CCX", "ARITHMETIC_COUNT_BASIS",
 ]
 
 #: the largest index register whose table oracle is tabulated for exact counts (2^24 codes)
@@ -709,9 +710,14 @@ def _mcz_counts(n: int) -> GateCounts:
 
 def arithmetic_iterate(ar: ArithmeticOracle, prep: GateCounts, n: int) -> tuple[GateCounts, GateCounts, int]:
     """The arithmetic oracle's Grover iterate: the oracle, then A^dagger, X, MCZ (ANDs), X, A (sequential)."""
+    return with_diffusion(ar.counts(), prep, n), prep, n
+
+
+def with_diffusion(oracle: GateCounts, prep: GateCounts, n: int) -> GateCounts:
+    """A Grover iterate from an oracle's counts on ``n`` index qubits: the oracle, then A^dagger, X, a
+    multi-controlled Z from ``n - 2`` temporary ANDs, X, A (in sequence)."""
     xs = GateCounts(x=n, depth=1)
-    diff = prep + xs + _mcz_counts(n) + xs + prep
-    return ar.counts() + diff, prep, n
+    return oracle + prep + xs + _mcz_counts(n) + xs + prep
 
 
 # ====================================================================== per run, and the preparation alone
@@ -773,3 +779,88 @@ def _usp_block(qc: Any, key: tuple[int, int]) -> GateCounts:
 
 _USP_CACHE: dict[tuple[int, int], GateCounts] = {}
 
+
+
+# ====================================================================== the arithmetic oracle as built
+#: T gates per CCX of a circuit as exported: a Toffoli written out, no measurement-based
+#: uncomputation (Amy, Maslov, Mosca, Roetteler, IEEE TCAD 32, 818 (2013): 7 T, T-depth 3).
+#: The fault-tolerant estimate prices a Toffoli as one CCZ state instead (``T_PER_TOFFOLI``
+#: T where it is made of T states).
+T_PER_CCX = 7
+
+#: the basis the arithmetic oracle is counted (and exported) in: X, CX, CCX and the kickback's CZ
+ARITHMETIC_COUNT_BASIS = ("x", "cx", "ccx", "cz")
+
+
+def arithmetic_oracle_circuit(rc: Any) -> Any:
+    """The arithmetic threshold oracle built from a :class:`~qtraj.reversible.ReversibleCost`, as each
+    Grover iterate applies it (the threshold in its own register, loaded once per round).
+
+    The generic builder :class:`qtraj.quantum.arithmetic.ArithmeticOracleGate` is used where
+    it exists; until then ``U = rc.compute()``, the comparison ``[c < t]`` as the carry of
+    ``t + ~c`` (Qiskit's ripple-carry adder :func:`qiskit.synthesis.adder_ripple_c04`, the
+    threshold register one bit wider than the cost), a CZ on ``(valid, below)``, the comparison
+    undone and ``U^dagger`` (this stand-in does not flag unused codes: levels that are not a
+    power of two add the generic builder's flags).
+    """
+    try:
+        from .arithmetic import arithmetic_oracle as _generic  # type: ignore[import-not-found,unused-ignore]
+    except ImportError:
+        return _oracle_from_compute(rc)
+    return _generic(rc)
+
+
+def _oracle_from_compute(rc: Any) -> Any:
+    from qiskit import QuantumCircuit
+    from qiskit.synthesis import adder_ripple_c04
+
+    U = rc.compute()
+    n, w = sum(int(b) for b in rc.index_bits), int(rc.word_bits)
+    k = U.num_qubits
+    if k < n + w + 1:
+        raise ValueError(f"reversible cost: compute() has {k} qubits, fewer than the {n} index + {w} cost + 1 valid "
+                         "its widths declare")
+    qc = QuantumCircuit(k + w + 3, name="arithmetic_oracle")
+    q = qc.qubits
+    cost, valid = q[n:n + w], q[n + w]
+    thr, carry, helper = q[k:k + w + 1], q[k + w + 1], q[k + w + 2]
+    u = U.to_gate(label="U")
+    qc.append(u, q[:k])
+    adder = adder_ripple_c04(w, kind="half").to_gate(label="t+=~c")
+    qc.x(cost)
+    qc.append(adder, [*cost, *thr[:-1], carry, helper])
+    qc.cx(thr[-1], carry)  # t = 2^w: every valid state below
+    qc.cz(valid, carry)
+    qc.cx(thr[-1], carry)
+    qc.append(adder.inverse(), [*cost, *thr[:-1], carry, helper])
+    qc.x(cost)
+    qc.append(u.inverse(), q[:k])
+    return qc
+
+
+def circuit_gate_counts(circuit: Any) -> tuple[GateCounts, dict[str, Any]]:
+    """Counts of ``circuit`` transpiled as the export writes it (basis :data:`ARITHMETIC_COUNT_BASIS`,
+    ``optimization_level=1``, ``seed_transpiler=0``): ``(GateCounts, details)``.
+
+    ``GateCounts``: ``cx`` (CX and CZ: two-qubit Cliffords), ``x``, ``toffolis`` (CCX),
+    ``depth``, ``toffoli_depth`` (the most CCX on one path). ``details``: the qubits, the ops
+    as Qiskit counts them, multi-controlled X gates before translation, and the T count of the
+    circuit as written (:data:`T_PER_CCX` per CCX).
+    """
+    from qiskit import transpile
+
+    mcx = sum(v for k, v in circuit.decompose(reps=8).count_ops().items() if str(k).startswith("mcx"))
+    t = transpile(circuit, basis_gates=list(ARITHMETIC_COUNT_BASIS), optimization_level=1, seed_transpiler=0)
+    ops = {str(k): int(v) for k, v in t.count_ops().items()}
+    bad = set(ops) - set(ARITHMETIC_COUNT_BASIS)
+    if bad:  # pragma: no cover - the basis is fixed
+        raise ValueError(f"arithmetic oracle: gates {sorted(bad)} outside X, CX, CCX, CZ")
+    ccx = ops.get("ccx", 0)
+    depth = int(t.depth())
+    tdepth = int(t.depth(filter_function=lambda inst: inst.operation.name == "ccx"))
+    gc = GateCounts(cx=ops.get("cx", 0) + ops.get("cz", 0), x=ops.get("x", 0), toffolis=ccx, depth=depth,
+                    toffoli_depth=tdepth)
+    return gc, {"qubits": int(t.num_qubits), "ops": ops, "ccx": ccx, "cx": ops.get("cx", 0), "cz": ops.get("cz", 0),
+                "x": ops.get("x", 0), "mcx_before_translation": int(mcx), "depth": depth, "toffoli_depth": tdepth,
+                "t_count_as_written": T_PER_CCX * ccx, "t_per_ccx": T_PER_CCX,
+                "basis": list(ARITHMETIC_COUNT_BASIS), "transpile": "optimization_level=1, seed_transpiler=0"}
