@@ -491,7 +491,7 @@ def cmd_resources(args: argparse.Namespace) -> int:
     problem = get_problem(args.preset, **_overrides(args))
     try:
         est = estimate_resources(problem, args.oracle, precision=args.precision, model=model, exact_table=not args.fast,
-                                 estimator=args.estimator)
+                                 estimator=args.estimator, max_circuit_toffolis=args.max_circuit_toffolis)
     except ImportError as exc:  # an external estimator without its extra: one line, naming the extra
         raise ValueError(str(exc)) from None
     if args.json:
@@ -585,6 +585,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="fault-tolerant estimators of the run, side by side: builtin (qtraj's model, always), qsharp "
                     "(the Azure Quantum Resource Estimator, local) and qualtran (Qualtran's Gidney-Fowler model); "
                     "the last two need the 'estimators' extra")
+    pq.add_argument("--max-circuit-toffolis", type=float, default=1e5, dest="max_circuit_toffolis", metavar="N",
+                    help="arithmetic oracle: build and count the family's circuit where the cost model prices it at no "
+                    "more than N Toffolis (default 1e5); beyond, the model")
     pq.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     pq.set_defaults(func=cmd_resources)
 

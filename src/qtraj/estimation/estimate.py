@@ -50,7 +50,6 @@ from ..quantum.counts import (
     ArithmeticOracle,
     GateCounts,
     arithmetic_counts,
-    arithmetic_iterate,
     arithmetic_model,
     arithmetic_oracle_circuit,
     arithmetic_precision,
@@ -258,7 +257,7 @@ def _arith_estimate(problem: Problem, calls: Mapping[str, Any], model: FaultTole
     if isinstance(built, str):
         assert ar is not None
         details["circuit"] = built
-        call, prep_c, _ = arithmetic_iterate(ar, prep, n)
+        call, prep_c = with_diffusion(ar.counts(), prep, n), prep
         anc = max(ar.workspace_qubits, n - 2)
         source, oracle_c = "cost model", ar.counts()
     else:
@@ -329,6 +328,7 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
     if not isinstance(model, FaultTolerantModel):
         raise TypeError(f"model: expected a FaultTolerantModel, got {type(model).__name__}")
     seeds = check_int("seeds", seeds, 1)
+    max_circuit_toffolis = check_float("max_circuit_toffolis", max_circuit_toffolis, minimum=0.0)
     layout = ProductLayout(problem.space)
     cl: dict[str, Any]
     if classical is None:

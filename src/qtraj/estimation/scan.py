@@ -20,11 +20,11 @@ from ..problems.base import Problem
 from ..quantum.counts import (
     ArithmeticOracle,
     GateCounts,
-    arithmetic_iterate,
     arithmetic_model,
     oracle_counts,
     prep_counts,
     run_counts,
+    with_diffusion,
 )
 from ..quantum.ft_model import T_PER_TOFFOLI, FaultTolerantModel, t_per_rotation_fit
 from ..quantum.layout import bits_for
@@ -129,7 +129,8 @@ def cost_against_n(factory: ProblemFactory, levels: Sequence[int], *, reference:
                 ar = ArithmeticOracle(family=model_a.family, word_bits=w, fraction_bits=f, integer_bits=w - f,
                                       index_qubits=n, workspace_qubits=ws, toffolis=tof, breakdown={}, precision={},
                                       construction="")
-                call, prep_c, _ = arithmetic_iterate(ar, prep_counts([L] * D), n)
+                prep_c = prep_counts([L] * D)
+                call = with_diffusion(ar.counts(), prep_c, n)
                 inc = {"depth": float(call.depth), "rotation": float(call.rotation_depth), "t": float(call.t_depth),
                        "toffoli": float(call.toffoli_depth)}
                 q[fam] = _ft_seconds(model, n + max(ws, n - 2), call, prep_c, inc, calls)

@@ -73,8 +73,8 @@ from .oracles import parity_terms, walsh_coefficients
 
 __all__ = [
     "MAX_TABLE_QUBITS", "GateCounts", "CircuitModel", "ArithmeticOracle", "oracle_counts", "arithmetic_model",
-    "arithmetic_precision", "arithmetic_counts", "arithmetic_iterate", "prep_counts", "layout_prep_counts", "run_counts", "counts_dict", "arithmetic_oracle_circuit", "with_diffusion",
-    "circuit_gate_counts", "T_PER_CCX", "ARITHMETIC_COUNT_BASIS",
+    "arithmetic_precision", "arithmetic_counts", "prep_counts", "layout_prep_counts", "run_counts", "counts_dict",
+    "arithmetic_oracle_circuit", "with_diffusion", "circuit_gate_counts", "T_PER_CCX", "ARITHMETIC_COUNT_BASIS",
 ]
 
 #: the largest index register whose table oracle is tabulated for exact counts (2^24 codes)
@@ -706,11 +706,6 @@ def _mcz_counts(n: int) -> GateCounts:
     uncomputed by measurement (Gidney 2018), a CZ in the middle; ``n - 2`` ancillas."""
     t = max(n - 2, 0)
     return GateCounts(cx=1 + 4 * t, toffolis=t, toffoli_depth=t, depth=2 * (t + 1) + 1)
-
-
-def arithmetic_iterate(ar: ArithmeticOracle, prep: GateCounts, n: int) -> tuple[GateCounts, GateCounts, int]:
-    """The arithmetic oracle's Grover iterate: the oracle, then A^dagger, X, MCZ (ANDs), X, A (sequential)."""
-    return with_diffusion(ar.counts(), prep, n), prep, n
 
 
 def with_diffusion(oracle: GateCounts, prep: GateCounts, n: int) -> GateCounts:
