@@ -12,7 +12,8 @@ Sphinx only reads sources inside this folder, so before the build this file writ
   "cache"``, below); ``-D nb_execution_mode=off`` renders them as stored (the test suite
   does this, to stay fast);
 * ``_generated/reproduction/``: ``docs/reproduction.md`` with its ``figures/`` and ``data/``;
-  ``_generated/architecture.md``: ``docs/architecture.md``;
+  ``_generated/architecture.md`` and ``_generated/estimators.md``: ``docs/architecture.md`` and
+  ``docs/estimators.md``;
 * ``_generated/api/``: one page per public module (:data:`API_PAGES`). Every object is
   documented once, in the most specific public module that exports it; a package page
   lists what it re-exports, linked to where it is documented;
@@ -426,12 +427,13 @@ def generate() -> None:
         _write(GEN / "reproduction" / "reproduction.md",
                "# Reproduction of the paper\n\n`docs/reproduction.md` is missing: run `qtraj reproduce`.\n",
                written)
-    arch = ROOT / "docs" / "architecture.md"
-    if arch.is_file():
-        _copy(arch, GEN / "architecture.md", written)
-    else:
-        _generation_errors.append(f"{arch} not found")
-        _write(GEN / "architecture.md", "# Architecture\n\n`docs/architecture.md` is missing.\n", written)
+    for page, title in (("architecture", "Architecture"), ("estimators", "Three fault-tolerant estimators")):
+        src = ROOT / "docs" / f"{page}.md"
+        if src.is_file():
+            _copy(src, GEN / f"{page}.md", written)
+        else:
+            _generation_errors.append(f"{src} not found")
+            _write(GEN / f"{page}.md", f"# {title}\n\n`docs/{page}.md` is missing.\n", written)
     _api_pages(written)
     _cli_help(written)
     # extending.md links the bring-your-own-problem notebook once it exists
