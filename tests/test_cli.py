@@ -33,7 +33,7 @@ def test_solve_random_seeded_json(capsys):
 def test_readable_summary_and_list(capsys):
     assert main(["solve", "paper-F"]) == 0
     out = capsys.readouterr().out
-    assert "cycloid" in out and "paper reports" in out and "search time" in out
+    assert "cycloid" in out and "paper reports" in out and "wall time" in out
     assert main(["list"]) == 0
     out = capsys.readouterr().out
     for name in ("paper-A", "paper-B", "paper-C", "paper-D", "paper-F", "pwl-5"):

@@ -18,7 +18,7 @@ import numpy as np
 
 from ._validation import check_positive_int, seeded
 from .problems.base import Problem
-from .result import SearchResult, combine_stages
+from .result import RunClock, SearchResult, combine_stages
 
 __all__ = ["default_refinement", "refinement_windows", "two_stage"]
 
@@ -72,12 +72,14 @@ def two_stage(
     says which, ``info['refined_grid']`` gives the refined grid (levels, N, bounds and step
     per variable) and the message says so (see :func:`~qtraj.result.combine_stages`).
     """
+    clock = RunClock()
     n = problem.search_defaults.n_samples(n_samples, problem.space.size)
     rad, stp = refinement_windows(problem, radius, step, refine_budget)
     seed, gen = seeded(rng)
     one = first(problem, n, gen)
-    fine_space = problem.space.refine(one.x, rad, stp)
-    fine = problem.with_space(fine_space, name=f"{problem.name}/refined")
+    with clock.phase("refine"):
+        fine_space = problem.space.refine(one.x, rad, stp)
+        fine = problem.with_space(fine_space, name=f"{problem.name}/refined")
     two = second(fine, gen)
     history = (
         {"stage": stage_names[0], "samples": n, "N": one.info.get("N", problem.space.size),
@@ -95,4 +97,5 @@ def two_stage(
     if "backend" in two.info:
         info["backend"] = two.info["backend"]
     return combine_stages(one, two, problem=problem.name, method=method, seed=seed, history=history, info=info,
-                          coarse_space=problem.space, refined_space=fine_space)
+                          coarse_space=problem.space, refined_space=fine_space, phases_s=clock.phases,
+                          wall_time_s=clock.elapsed())

@@ -1,7 +1,8 @@
 """The ``qtraj`` command.
 
+    qtraj --version
     qtraj list [--json]
-    qtraj solve PRESET --method exhaustive|random|hybrid|dp|durr-hoyer|quantum-random|quantum-hybrid|exact|branch-and-bound
+    qtraj solve PRESET [--method auto|exhaustive|random|hybrid|dp|durr-hoyer|quantum-random|quantum-hybrid|exact|branch-and-bound]
                 [--levels L] [--nodes n] [--json] [method options: the flags come from qtraj.methods.METHODS]
     qtraj export PRESET --part oracle|diffusion|iterate|search --threshold Y|--input-threshold [--levels L]
                 [--strategy table|separable] [--max-value-bits M] --format qasm2|qasm3
@@ -35,11 +36,12 @@ the files that were there untouched.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any, NoReturn
 
 if TYPE_CHECKING:
@@ -112,13 +114,27 @@ def cmd_list(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(rows))
         return 0
-    print(f"{'preset':<18} {'N':>26}  {'paper reports':<34} description")
+    print(f"{'preset':<18} {'N':>12}  {'paper reports':<34} description")
     for r in rows:
-        n = r["N"]
-        ns = f"{n:,}" if n < 10**15 else (f"{n:.3e}" if n < 10**300 else f"{str(n)[0]}.{str(n)[1:4]}e+{len(str(n)) - 1}")
-        reported = "" if r["paper_example"] is None else f"Ex. {r['paper_example']}: {r['objective']} {r['paper_objective']}"
-        print(f"{r['name']:<18} {ns:>26}  {reported:<34} {r['description']}")
+        print(f"{r['name']:<18} {_fmt_n(r['N']):>12}  {_reported(r):<34} {r['description']}")
     return 0
+
+
+def _fmt_n(n: int) -> str:
+    """A number of states in one notation wherever the command prints one: ``2,825,761`` below
+    10^12, ``4.35e+27`` above (:func:`qtraj._limits.fmt_count`)."""
+    from ._limits import fmt_count
+
+    return fmt_count(int(n))
+
+
+def _reported(row: dict[str, Any]) -> str:
+    """What the paper reports for a preset: ``Ex. A: time 1.0094...``; the example alone where
+    the paper prints no value."""
+    if row["paper_example"] is None:
+        return ""
+    value = row["paper_objective"]
+    return f"Ex. {row['paper_example']}" + ("" if value is None else f": {row['objective']} {value}")
 
 
 def _floats(text: str) -> float | list[float]:
@@ -156,10 +172,19 @@ def _add_method_flags(ps: argparse.ArgumentParser) -> None:
         if o.kind == "bool":
             g = ps.add_mutually_exclusive_group()
             g.add_argument(flag, dest=dest, action="store_true", default=None, help=help_)
-            g.add_argument("--no-" + flag[2:], dest=dest, action="store_false")
+            g.add_argument("--no-" + flag[2:], dest=dest, action="store_false", help=f"the opposite of {flag}")
         else:
             ps.add_argument(flag, dest=dest, type=_KIND_TYPES[o.kind], default=None, help=help_,
-                            metavar=o.name.upper() if o.kind != "str" else None)
+                            metavar=_metavar(flag, o))
+
+
+def _metavar(flag: str, o: Option) -> str:
+    """The value's name in ``--help``: the flag's own name (``--seed SEED``), a list where the
+    option takes comma-separated numbers (``--radius R[,R...]``), its choices (``{cpu,gpu}``)."""
+    if o.choices is not None and len({u.choices for _, u in _users(flag)}) == 1:
+        return "{" + ",".join(o.choices) + "}"
+    name = flag[2:].upper().replace("-", "_")
+    return f"{name}[,{name}...]" if o.kind == "floats" else name
 
 
 def _users(flag: str) -> list[tuple[str, Option]]:
@@ -191,8 +216,8 @@ def _solve_kwargs(args: argparse.Namespace, method: str) -> dict[str, Any]:
 
 def noise_model_from_text(text: str) -> Any:
     """``depolarizing:P``: an Aer ``NoiseModel`` with a two-qubit depolarizing error ``P`` on every
-    ``cx`` and ``P/10`` on the one-qubit gates ``rz, sx, x`` (the basis the circuits are
-    compiled to)."""
+    ``cx`` and ``P/10`` on the one-qubit gates ``sx, x`` (``rz`` is noiseless: a virtual
+    gate; the circuits are compiled to ``cx, rz, sx, x``)."""
     kind, _, value = text.partition(":")
     if text.lower().startswith("fake_"):
         raise ValueError(f"--noise: a device's noise comes with its routing: use --backend {text} instead")
@@ -214,15 +239,24 @@ def noise_model_from_text(text: str) -> Any:
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
-    from .methods import METHODS, solve
+    from .methods import AUTO, METHODS, choose_method, solve
     from .problems.registry import get_problem
 
-    if args.method not in METHODS:
-        raise ValueError(f"--method: unknown {args.method!r}; choose from {', '.join(METHODS)}")
-    kwargs = _solve_kwargs(args, args.method)
+    if args.method != AUTO and args.method not in METHODS:
+        raise ValueError(f"--method: unknown {args.method!r}; choose from {AUTO}, {', '.join(METHODS)}")
+    if args.method != AUTO:
+        kwargs = _solve_kwargs(args, args.method)  # a flag the method does not take: refused before the problem is built
+    problem = get_problem(args.preset, **_overrides(args))
+    auto = None
+    if args.method == AUTO:
+        args.method, reason = choose_method(problem)
+        auto = f"chose {args.method}: {reason}"
+        try:
+            kwargs = _solve_kwargs(args, args.method)
+        except ValueError as exc:
+            raise ValueError(f"{exc}; --method auto {auto} (name a --method to use the flag)") from None
     if "noise_model" in kwargs:
         kwargs["noise_model"] = noise_model_from_text(kwargs["noise_model"])
-    problem = get_problem(args.preset, **_overrides(args))
     METHODS[args.method].check(problem, kwargs)
     if args.plot:  # before the search
         if not problem.supports("figures"):
@@ -242,6 +276,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
             res = solve(problem, args.method, client=client, **kwargs)
     else:
         res = solve(problem, args.method, **kwargs)
+    if auto is not None:
+        res = res.replace(info={**res.info, "method_auto": auto})
     if args.plot:
         from .plotting import plot_result
 
@@ -263,7 +299,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
         print(json.dumps(out))
         return 0 if res.success else EXIT_FAILURE
     ref = problem.reference()
-    print(f"{problem.name}: {args.method} search over N = {problem.space.size:,} states")
+    print(f"{problem.name}: {args.method} search over N = {_fmt_n(problem.space.size)} states")
+    if auto is not None:
+        print(f"  method auto    {auto}")
     print(f"  best state     {', '.join(f'{n}={v:.6g}' for n, v in zip(problem.space.names, res.x, strict=True))}")
     print(f"  {problem.objective_name:<14} {_fmt(res.objective)}")
     if res.fun_grid is not None:
@@ -279,8 +317,11 @@ def cmd_solve(args: argparse.Namespace) -> int:
     rep = problem.paper
     if rep is not None and rep.objective is not None:
         print(f"  paper reports  {_fmt(rep.objective)} (Example {rep.example}" + (f", x = {rep.x})" if rep.x else ")"))
-    print(f"  cost evals     {res.nfev:,}" + (f"; oracle calls {res.oracle_calls:,}" if res.oracle_calls else ""))
-    print(f"  search time    {res.wall_time_s:.3f} s")
+    from .result import _breakdown
+
+    print(f"  cost evals     {res.nfev:,}" + _breakdown(res.info.get("cost_evals"), "{:,}")
+          + (f"; oracle calls {res.oracle_calls:,}" if res.oracle_calls else ""))
+    print(f"  wall time      {res.wall_time_s:.3f} s" + _breakdown(res.info.get("phases_s"), "{:.3f} s"))
     if res.seed is not None:
         print(f"  seed           {res.seed}" + ("" if _seed_given(args) else " (drawn; repeat with --seed)"))
     if res.message:
@@ -480,6 +521,35 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+#: ``qtraj resources`` says on stderr what it is doing once it has taken this many seconds
+RESOURCES_NOTICE_S = 2.0
+
+
+@contextlib.contextmanager
+def notice_after(seconds: float, line: str) -> Iterator[None]:
+    """Print ``line`` on stderr if the block is still running after ``seconds`` (once; nothing
+    for a quick block), and how long it took once it ends."""
+    import threading
+    import time
+
+    t0 = time.perf_counter()
+    shown = threading.Event()
+
+    def show() -> None:
+        shown.set()
+        print(line, file=sys.stderr, flush=True)
+
+    timer = threading.Timer(seconds, show)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
+        if shown.is_set():
+            print(f"qtraj: done in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
+
+
 def cmd_resources(args: argparse.Namespace) -> int:
     from .problems.registry import get_problem
     from .quantum.estimate import estimate_resources
@@ -489,7 +559,12 @@ def cmd_resources(args: argparse.Namespace) -> int:
                             ("error_budget", args.error_budget), ("factories", args.factories)) if v is not None}
     model = FaultTolerantModel(**kw)
     problem = get_problem(args.preset, **_overrides(args))
-    est = estimate_resources(problem, args.oracle, precision=args.precision, model=model, exact_table=not args.fast)
+    work = ("counting the table oracle's gates over every state's cost, timing the classical search and finding the "
+            "best two states" + ("" if args.fast else "; --fast counts the table oracle generically instead"))
+    with notice_after(RESOURCES_NOTICE_S, f"qtraj: resources {problem.name} (N = {_fmt_n(problem.space.size)}): "
+                      f"still working after {RESOURCES_NOTICE_S:g} s: {work}"):
+        est = estimate_resources(problem, args.oracle, precision=args.precision, model=model,
+                                 exact_table=not args.fast)
     if args.json:
         from .result import to_jsonable
 
@@ -499,21 +574,36 @@ def cmd_resources(args: argparse.Namespace) -> int:
     return 0
 
 
+_PRESET_HELP = "a preset name (qtraj list shows them all), e.g. paper-A"
+
+
+def _add_size_flags(parser: argparse.ArgumentParser) -> None:
+    """``--levels``, ``--nodes``, ``--degree``: a preset's size overrides."""
+    parser.add_argument("--levels", type=_int_or_list, metavar="L[,L...]",
+                        help="values per free variable (one int, or one per variable)")
+    parser.add_argument("--nodes", type=_nodes, metavar="N|X,X...", help="free nodes: a count, or comma-separated abscissae")
+    parser.add_argument("--degree", type=int, metavar="DEGREE", help="polynomial degree (coefficient-space presets)")
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
     p = _Parser(prog="qtraj", description="Global trajectory optimization by discrete search, classical and quantum.")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p.add_argument("--version", action="version", version=f"qtraj {__version__}", help="print the version and exit")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND",
+                           title="commands", help="qtraj COMMAND --help for its options")
 
     pl = sub.add_parser("list", help="presets with N and what the paper reports")
-    pl.add_argument("--json", action="store_true")
+    pl.add_argument("--json", action="store_true", help="print one JSON list of the presets on stdout")
     pl.set_defaults(func=cmd_list)
 
     ps = sub.add_parser("solve", help="search a preset with one method")
-    ps.add_argument("preset")
-    ps.add_argument("--method", default="exhaustive", help="a method of the method table (qtraj.methods.METHODS): "
+    ps.add_argument("preset", metavar="PRESET", help=_PRESET_HELP)
+    ps.add_argument("--method", default="auto", metavar="METHOD", help="auto (the default: an exact method chosen "
+                    "from what the problem declares and its size: exhaustive when quick, else dp, exact or "
+                    "branch-and-bound), or a method of the method table (qtraj.methods.METHODS): "
                     "exhaustive, random, hybrid, dp, durr-hoyer, quantum-random, quantum-hybrid, exact, branch-and-bound")
-    ps.add_argument("--levels", type=_int_or_list, help="values per free variable (one int, or one per variable)")
-    ps.add_argument("--nodes", type=_nodes, help="free nodes: a count, or comma-separated abscissae")
-    ps.add_argument("--degree", type=int, help="polynomial degree (coefficient-space presets)")
+    _add_size_flags(ps)
     _add_method_flags(ps)
     ps.add_argument("--cluster", metavar="SPEC", help="run on Dask (the 'cluster' extra): local:N (N worker "
                     "processes, started and closed here) or tcp://HOST:PORT (a running scheduler) "
@@ -523,8 +613,10 @@ def build_parser() -> argparse.ArgumentParser:
     ps.set_defaults(func=cmd_solve)
 
     pe = sub.add_parser("export", help="write a circuit as OpenQASM plus a JSON layout")
-    pe.add_argument("preset")
-    pe.add_argument("--part", required=True, choices=["oracle", "diffusion", "iterate", "search"])
+    pe.add_argument("preset", metavar="PRESET", help=_PRESET_HELP)
+    pe.add_argument("--part", required=True, choices=["oracle", "diffusion", "iterate", "search"],
+                    help="the circuit: the threshold oracle, the diffusion, one Grover iterate, or the search circuit "
+                    "(state preparation, --rotations iterates, measurement)")
     pe.add_argument("--threshold", type=float, metavar="Y",
                     help="cost Y. The oracle marks exactly the feasible states x with q(x) < q_Y, q(x) the state's "
                     "integer cost (cost(x) ~= offset + resolution * q(x)), q_Y = floor((Y - offset) / resolution + 1/2) "
@@ -536,52 +628,53 @@ def build_parser() -> argparse.ArgumentParser:
     pe.add_argument("--input-threshold", action="store_true", dest="input_threshold",
                     help="leave the threshold open: the OpenQASM 3 file declares `input float[64] q_y;` "
                     "(give the integer q_Y when running it), so one file serves every round")
-    pe.add_argument("--levels", type=_int_or_list)
-    pe.add_argument("--nodes", type=_nodes)
-    pe.add_argument("--degree", type=int)
-    pe.add_argument("--strategy", choices=["table", "separable", "auto"])
-    pe.add_argument("--resolution", type=float, help="cost units per integer step (default: automatic)")
-    pe.add_argument("--max-value-bits", type=int, default=7, dest="max_value_bits",
+    _add_size_flags(pe)
+    pe.add_argument("--strategy", choices=["table", "separable", "auto"],
+                    help="oracle compilation: table (any cost), separable (sums of neighbouring terms), auto (default: "
+                    "separable when the problem is)")
+    pe.add_argument("--resolution", type=float, metavar="RESOLUTION", help="cost units per integer step (default: automatic)")
+    pe.add_argument("--max-value-bits", type=int, default=7, dest="max_value_bits", metavar="BITS",
                     help="value qubits the automatic resolution aims at (default 7)")
-    pe.add_argument("--rotations", type=int, default=1, help="Grover iterates in --part search")
-    pe.add_argument("--format", choices=["qasm2", "qasm3"], default="qasm3")
+    pe.add_argument("--rotations", type=int, default=1, metavar="R", help="Grover iterates in --part search (default 1)")
+    pe.add_argument("--format", choices=["qasm2", "qasm3"], default="qasm3", help="OpenQASM version (default qasm3)")
     pe.add_argument("--dialect", choices=["standard", "braket"], default="standard",
                     help="OpenQASM 3 dialect: standard (stdgates.inc: Qiskit, the reference parser) or braket "
                     "(Amazon Braket's built-in gates, no include); the JSON layout is the same")
-    pe.add_argument("-o", "--output", required=True, help="FILE.qasm (FILE.json is written beside it)")
+    pe.add_argument("-o", "--output", required=True, metavar="FILE.qasm", help="the circuit file (FILE.json, its "
+                    "layout, is written beside it)")
     pe.set_defaults(func=cmd_export)
 
     pp = sub.add_parser("reproduce", help="regenerate the paper's tables and figures (docs/reproduction.md)")
-    pp.add_argument("--out", help="output folder (default: docs; with --quick: build/reproduction-quick)")
+    pp.add_argument("--out", metavar="DIR", help="output folder (default: docs; with --quick: build/reproduction-quick)")
     pp.add_argument("--quick", action="store_true", help="reduced run: 20 seeds, no paper-H exhaustive search (a few minutes)")
-    pp.add_argument("--seeds", type=int, help="seeds per stochastic row (default 100; --quick 20)")
-    pp.add_argument("--aer-seeds", type=int, dest="aer_seeds", help="seeds for the gate-level Aer rows (default 100; --quick 10)")
+    pp.add_argument("--seeds", type=int, metavar="S", help="seeds per stochastic row (default 100; --quick 20)")
+    pp.add_argument("--aer-seeds", type=int, dest="aer_seeds", metavar="S", help="seeds for the gate-level Aer rows (default 100; --quick 10)")
     pp.add_argument("--certify", action="store_true", help="also rerun the certified branch and bound of Example I (~25 min)")
     pp.add_argument("--render", action="store_true",
                     help="only rewrite OUT/reproduction.md from OUT/data/reproduction.json (no computation)")
-    pp.add_argument("--no-progress", dest="progress", action="store_false", default=True)
+    pp.add_argument("--no-progress", dest="progress", action="store_false", default=True,
+                    help="no progress lines on stderr")
     pp.set_defaults(func=cmd_reproduce)
 
     pq = sub.add_parser("resources", help="fault-tolerant resources of Dürr–Høyer per oracle family, beside the classical time")
-    pq.add_argument("preset")
-    pq.add_argument("--oracle", help="one oracle family: table, separable or arithmetic (default: all three)")
-    pq.add_argument("--levels", type=_int_or_list)
-    pq.add_argument("--nodes", type=_nodes)
-    pq.add_argument("--degree", type=int)
+    pq.add_argument("preset", metavar="PRESET", help=_PRESET_HELP)
+    pq.add_argument("--oracle", metavar="FAMILY", help="one oracle family: table, separable or arithmetic (default: all three)")
+    _add_size_flags(pq)
     pq.add_argument("--precision", type=float, metavar="EPS",
                     help="synthesis error per arbitrary rotation (default: the error budget's synthesis share over the run's rotations)")
     pq.add_argument("--cycle-time", type=float, dest="cycle_time", metavar="S", help="surface-code cycle time in seconds (default 1e-6)")
     pq.add_argument("--error-rate", type=float, dest="error_rate", metavar="P", help="physical error rate (default 1e-3)")
     pq.add_argument("--error-budget", type=float, dest="error_budget", metavar="B",
                     help="allowed failure probability of one run (default 1e-2)")
-    pq.add_argument("--factories", type=int, help="magic-state factories in parallel (default 1)")
+    pq.add_argument("--factories", type=int, metavar="K", help="magic-state factories in parallel (default 1)")
     pq.add_argument("--fast", action="store_true",
                     help="count the table oracle generically (every parity active: an upper bound) instead of tabulating it")
     pq.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     pq.set_defaults(func=cmd_resources)
 
     pr = sub.add_parser("export-reference", help="regenerate the reference circuits (circuits/)")
-    pr.add_argument("folder", nargs="?", default="circuits")
+    pr.add_argument("folder", nargs="?", default="circuits", metavar="FOLDER",
+                    help="where to write them (default: circuits)")
     pr.set_defaults(func=cmd_export_reference)
 
     pd = sub.add_parser("decode", help="decode measured counts with an exported file's JSON layout")
@@ -590,8 +683,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="a JSON object of bitstrings to shots, in the layout's bit order (counts.bit_order)")
     pd.add_argument("--bit-order", choices=["msb-first", "lsb-first"], dest="bit_order",
                     help="override the layout's bit order (lsb-first: Braket's measurement_counts)")
-    pd.add_argument("--q-y", type=int, dest="q_y", help="the integer threshold a file exported with --input-threshold ran with")
-    pd.add_argument("--top", type=int, help="print only the K most frequent codes")
+    pd.add_argument("--q-y", type=int, dest="q_y", metavar="Q", help="the integer threshold a file exported with --input-threshold ran with")
+    pd.add_argument("--top", type=int, metavar="K", help="print only the K most frequent codes")
     pd.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     pd.set_defaults(func=cmd_decode)
     return p

@@ -28,7 +28,7 @@ from .problems.registry import get_problem
 from .quantum.minimum_finding import durr_hoyer, quantum_hybrid, quantum_random
 from .result import SearchResult
 
-__all__ = ["Option", "Method", "METHODS", "solve", "method_names"]
+__all__ = ["Option", "Method", "METHODS", "AUTO", "choose_method", "solve", "method_names"]
 
 #: the value kinds an option may have (how the command line parses it)
 KINDS = ("int", "float", "str", "bool", "floats")
@@ -182,15 +182,57 @@ _WITH_POLISH: tuple[Method, ...] = tuple(dataclasses.replace(m, options=(*m.opti
 METHODS: Mapping[str, Method] = MappingProxyType({m.name: m for m in _WITH_POLISH})
 
 
+#: the method name that lets :func:`choose_method` pick one (the default of :func:`solve` and ``qtraj solve``)
+AUTO = "auto"
+#: ``auto`` takes the exhaustive search when it is estimated to take at most this many seconds
+AUTO_EXHAUSTIVE_SECONDS = 2.0
+
+
+def _chain_separable(problem: Problem) -> bool:
+    """Whether the problem's separable terms are all on one variable or on neighbours ``(k, k+1)`` (dp's case)."""
+    if not problem.supports("separable"):
+        return False
+    sep = problem.separable_terms()
+    return sep is not None and all(len(t.variables) == 1 or (len(t.variables) == 2 and t.variables[1] == t.variables[0] + 1)
+                                   for t in sep[1])
+
+
+def choose_method(problem: Problem) -> tuple[str, str]:
+    """The method ``auto`` runs on ``problem``, and why: ``(name, reason)``.
+
+    In order: ``exhaustive`` when its estimate (N over the family's ``exhaustive_rate``) is
+    at most :data:`AUTO_EXHAUSTIVE_SECONDS`; ``dp`` for a chain-separable cost (exact, its
+    tables grow with the levels, not with N); ``exact`` or ``branch-and-bound`` when the
+    family declares its own exact search; else ``exhaustive`` (which refuses, with its
+    estimate, a search over its time limit). Every choice finds the grid's global minimum.
+
+    >>> choose_method(get_problem("pwl-20"))[0], choose_method(get_problem("paper-moon"))[0]
+    ('dp', 'exact')
+    """
+    from ._limits import fmt_seconds, seconds_for
+
+    est = seconds_for(problem.space.size, problem.exhaustive_rate)
+    if est <= AUTO_EXHAUSTIVE_SECONDS:
+        return "exhaustive", f"every state, {fmt_seconds(est)} by the estimate"
+    if _chain_separable(problem):
+        return "dp", "a chain-separable cost: dynamic programming is exact"
+    if problem.supports("exact"):
+        return "exact", "the family's own exact search"
+    if problem.supports("branch-and-bound"):
+        return "branch-and-bound", f"certified branch and bound (exhaustive: {fmt_seconds(est)})"
+    return "exhaustive", f"every state, {fmt_seconds(est)} by the estimate"
+
+
 def method_names() -> list[str]:
     """The method names, in the table's order."""
     return list(METHODS)
 
 
-def solve(problem: Problem | str, method: str = "exhaustive", **options: Any) -> SearchResult:
+def solve(problem: Problem | str, method: str = AUTO, **options: Any) -> SearchResult:
     """Solve ``problem`` (a :class:`~qtraj.problems.Problem` or a preset name) with ``method``.
 
-    Methods (see :data:`METHODS`): ``exhaustive`` (I), ``random`` (II), ``hybrid`` (III),
+    Methods (see :data:`METHODS`): ``auto`` (the default: :func:`choose_method` picks an exact
+    method from the problem's capabilities and size; ``info["method_auto"]`` says why), ``exhaustive`` (I), ``random`` (II), ``hybrid`` (III),
     ``durr-hoyer`` (IV), ``quantum-random`` (V), ``quantum-hybrid`` (VI), ``dp``
     (separable problems), ``exact`` and ``branch-and-bound`` (where the family has one).
     Options are the method's (:attr:`Method.options`); an option the method does not
@@ -203,13 +245,18 @@ def solve(problem: Problem | str, method: str = "exhaustive", **options: Any) ->
         problem = get_problem(problem)
     if not isinstance(problem, Problem):
         raise TypeError(f"problem: expected a qtraj Problem or a preset name, got {type(problem).__name__}")
+    reason = None
+    if method == AUTO:
+        method, reason = choose_method(problem)
     try:
         m = METHODS[method]
     except (KeyError, TypeError):
-        raise ValueError(f"method: unknown {method!r}; choose from {', '.join(METHODS)}") from None
+        raise ValueError(f"method: unknown {method!r}; choose from {AUTO}, {', '.join(METHODS)}") from None
     m.check(problem, options)
     polish = bool(options.pop("polish", False) or False)
     result = m.func(problem, **options)
+    if reason is not None:
+        result = result.replace(info={**result.info, "method_auto": f"chose {method}: {reason}"})
     if polish:
         from .polish import polish_result
 

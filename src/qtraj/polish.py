@@ -184,6 +184,10 @@ def _finish(problem: Problem, result: SearchResult, x: np.ndarray, f: float, gri
     info = dict(result.info)
     info["grid"] = grid
     info["polish"] = record
+    # the account: polish is a phase of the run, its evaluations are cost evaluations
+    info["phases_s"] = {**info.get("phases_s", {"search": result.wall_time_s}), "polish": record["wall_time_s"]}
+    info["cost_evals"] = {**info.get("cost_evals", {"search": result.nfev}), "polish": int(record["nfev"])}
     return result.replace(x=tuple(float(v) for v in x), fun=float(f), objective=float(problem.objective(f)),
                           x_grid=tuple(grid["x"]), fun_grid=fun_grid, message=message, info=info,
-                          nfev=int(result.nfev) + int(record["nfev"]))
+                          nfev=int(result.nfev) + int(record["nfev"]),
+                          wall_time_s=float(result.wall_time_s) + float(record["wall_time_s"]))

@@ -8,18 +8,21 @@ quantity (a time, an area, a final mass), which for maximization problems is
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
-from collections.abc import Sequence
+import time
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
 
+from ._limits import fmt_count
 from .space import SearchSpace
 
-__all__ = ["SearchResult", "from_finalists", "combine_stages", "to_jsonable", "NO_FEASIBLE_STATE",
+__all__ = ["SearchResult", "RunClock", "from_finalists", "combine_stages", "to_jsonable", "NO_FEASIBLE_STATE",
            "NO_FEASIBLE_FOUND", "no_feasible_message"]
 
 #: ``message`` of a result without a feasible state from a search that covered its whole grid
@@ -31,6 +34,45 @@ NO_FEASIBLE_STATE = "no feasible state exists on this grid"
 #: only ``n`` of the grid's ``N`` states (random search, Method V's subset, a Dürr–Høyer run
 #: that stopped before finding one): a feasible state may still exist among the others.
 NO_FEASIBLE_FOUND = "no feasible state found among the {n:,} sampled states (of N = {N:,})"
+
+
+class RunClock:
+    """The wall time of one run, from the call to the answer, and the seconds of each phase.
+
+    Every method starts one when it is called and reports :meth:`elapsed` as the result's
+    ``wall_time_s`` and :attr:`phases` as ``info["phases_s"]`` (``tabulation``: the costs an
+    oracle or a simulation tabulates, and dp's tables; ``build``: circuits built and
+    transpiled; ``search``: the search or the simulated rounds; ``finalists``: the accurate
+    re-evaluation of the best candidates; ``polish``). Phases never overlap, so their sum is
+    at most the wall time.
+
+    >>> clock = RunClock()
+    >>> with clock.phase("search"):
+    ...     pass
+    >>> sorted(clock.phases) == ["search"] and clock.elapsed() >= clock.phases["search"]
+    True
+    """
+
+    def __init__(self) -> None:
+        self.start = time.perf_counter()
+        self.phases: dict[str, float] = {}
+
+    @contextlib.contextmanager
+    def phase(self, name: str) -> Iterator[None]:
+        """Time the block as phase ``name`` (added to the phase's earlier time)."""
+        t = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.add(name, time.perf_counter() - t)
+
+    def add(self, name: str, seconds: float) -> None:
+        """Add ``seconds`` to phase ``name``."""
+        self.phases[name] = self.phases.get(name, 0.0) + float(seconds)
+
+    def elapsed(self) -> float:
+        """Seconds since the clock started."""
+        return time.perf_counter() - self.start
 
 
 def no_feasible_message(searched: int | None, N: int) -> str:
@@ -168,7 +210,11 @@ class SearchResult:
     objective, objective_name:
         The physical objective (travel time, area, final mass) and its name.
     nfev:
-        Classical cost evaluations spent.
+        Every batch cost evaluation the run made: the states a search evaluates, and also the
+        N costs that a table oracle, a separable oracle's comparison values or the ideal
+        backend tabulates before any circuit runs, dp's table entries, and polish's
+        evaluations. ``info["cost_evals"]`` splits it by phase (its values sum to ``nfev``);
+        the accurate re-evaluation of the few finalists is ``info["finalists_reevaluated"]``.
     oracle_calls:
         Grover rotations (applications of the threshold oracle); 0 for classical methods.
     circuits_run, shots:
@@ -176,7 +222,10 @@ class SearchResult:
     seed:
         The integer seed, when one was given.
     wall_time_s:
-        Wall time of the search itself (no set-up, compilation or reporting).
+        Wall time of the whole run, from the call to the answer: tabulation, circuit building
+        and transpilation, simulation or search, the finalists' re-evaluation and polish.
+        ``info["phases_s"]`` splits it by phase (:class:`RunClock`; the phases sum to at most
+        ``wall_time_s``).
     history:
         Method-specific record: stages of a hybrid method, the threshold history of
         Durr-Hoyer, the top-k list of an exhaustive search.
@@ -257,19 +306,29 @@ class SearchResult:
             f"method      {self.method}",
             f"x           ({', '.join(f'{v:.6g}' for v in self.x)})",
             f"{self.objective_name:<11} {self.objective:.12g}",
-            f"cost evals  {self.nfev:,}",
+            f"cost evals  {self.nfev:,}{_breakdown(self.info.get('cost_evals'), '{:,}')}",
         ]
         if self.oracle_calls or self.method in ("durr-hoyer", "quantum-random", "quantum-hybrid"):
             lines.append(f"oracle calls {self.oracle_calls:,}  (circuits {self.circuits_run:,}, shots {self.shots:,})")
         if self.seed is not None:
             lines.append(f"seed        {self.seed}")
-        lines.append(f"search time {self.wall_time_s:.3f} s")
+        lines.append(f"wall time   {self.wall_time_s:.3f} s{_breakdown(self.info.get('phases_s'), '{:.3f} s')}")
         for k, v in self.info.items():
-            if isinstance(v, (int, float, str)):
+            if isinstance(v, bool) or isinstance(v, (float, str)):
                 lines.append(f"{k:<11} {v}")
+            elif isinstance(v, int):  # counts in one notation (a 113-digit N prints as 7.19e+112)
+                lines.append(f"{k:<11} {fmt_count(v)}")
         if self.message:
             lines.append(self.message)
         return "\n".join(lines)
+
+
+def _breakdown(parts: Any, fmt: str) -> str:
+    """``" (tabulation 1, search 2)"``: a phase breakdown (``info["cost_evals"]`` or
+    ``info["phases_s"]``) beside its total; empty when there is at most one phase."""
+    if not isinstance(parts, Mapping) or len(parts) < 2:
+        return ""
+    return " (" + ", ".join(f"{k} {fmt.format(v)}" for k, v in parts.items()) + ")"
 
 
 class _Ranked(Protocol):
@@ -293,7 +352,9 @@ def from_finalists(
     digits: Any = None,
     finalists: int | None = None,
     nfev: int,
-    wall_time_s: float,
+    wall_time_s: float | None = None,
+    clock: RunClock | None = None,
+    cost_evals: Mapping[str, int] | None = None,
     seed: int | None = None,
     history: Sequence[dict[str, Any]] = (),
     info: dict[str, Any] | None = None,
@@ -319,7 +380,38 @@ def from_finalists(
     this grid"; fewer than N: "no feasible state found among the n sampled states (of N =
     ...)"). ``x`` and ``index`` are then still a state of the grid: the first candidate (by
     batch cost), or the grid's first state (every digit 0) when there is no candidate.
+
+    The account: with ``clock`` (the :class:`RunClock` the method started when called) the
+    re-evaluation is its ``finalists`` phase and ``wall_time_s`` is the clock's elapsed time at
+    the end; else ``wall_time_s`` is the search's time and the re-evaluation's is added to it.
+    ``info["phases_s"]`` gets the phases (``{"search": wall_time_s, ...}`` without a clock)
+    and ``info["cost_evals"]`` the evaluations by phase (``cost_evals``, whose values must
+    sum to ``nfev``; default ``{"search": nfev}``).
     """
+    if (clock is None) == (wall_time_s is None):
+        raise TypeError("from_finalists: give exactly one of wall_time_s= or clock=")
+    evals = {"search": int(nfev)} if cost_evals is None else {k: int(v) for k, v in cost_evals.items()}
+    if sum(evals.values()) != int(nfev):
+        raise ValueError(f"from_finalists: cost_evals {evals} do not sum to nfev = {int(nfev):,}")
+    if clock is None:
+        clock = RunClock()
+        clock.start -= float(wall_time_s or 0.0)
+        clock.add("search", float(wall_time_s or 0.0))
+    with clock.phase("finalists"):
+        res = _rank_finalists(problem, method, batch_cost, index=index, digits=digits, finalists=finalists,
+                              nfev=nfev, seed=seed, history=history, info=info, message=message,
+                              oracle_calls=oracle_calls, circuits_run=circuits_run, shots=shots, searched=searched)
+    res.info["phases_s"] = dict(clock.phases)
+    res.info["cost_evals"] = evals
+    return res.replace(wall_time_s=max(clock.elapsed(), sum(clock.phases.values())))
+
+
+def _rank_finalists(problem: _Ranked, method: str, batch_cost: Any, *, index: Any, digits: Any,
+                    finalists: int | None, nfev: int, seed: int | None, history: Sequence[dict[str, Any]],
+                    info: dict[str, Any] | None, message: str, oracle_calls: int, circuits_run: int, shots: int,
+                    searched: int | None) -> SearchResult:
+    """:func:`from_finalists` without the account (``wall_time_s`` is set by the caller)."""
+    wall_time_s = 0.0
     space = problem.space
     cost = np.atleast_1d(np.asarray(batch_cost, dtype=float))
     if (index is None) == (digits is None):
@@ -378,7 +470,8 @@ def _on_grid(space: SearchSpace, x: Sequence[float]) -> bool:
 
 def combine_stages(first: SearchResult, second: SearchResult, *, problem: str, method: str,
                    seed: int | None, history: Sequence[dict[str, Any]], info: dict[str, Any],
-                   coarse_space: SearchSpace | None = None, refined_space: SearchSpace | None = None) -> SearchResult:
+                   coarse_space: SearchSpace | None = None, refined_space: SearchSpace | None = None,
+                   wall_time_s: float | None = None, phases_s: Mapping[str, float] | None = None) -> SearchResult:
     """The result of a two-stage search: the better stage's state (the refined one on ties),
     every count summed over both stages.
 
@@ -391,6 +484,10 @@ def combine_stages(first: SearchResult, second: SearchResult, *, problem: str, m
     state is returned (a state of the original grid) and the message is the first stage's
     no-feasible message, followed by "; none on the refined grid around the first stage's state
     (M states) either".
+
+    The account: ``info["cost_evals"]`` and ``info["phases_s"]`` sum the stages' by phase (plus
+    ``phases_s``, the driver's own phases, e.g. building the refined grid); ``wall_time_s`` is
+    the driver's end-to-end time (default: the sum of the stages' wall times).
     """
     feasible = math.isfinite(first.fun) or math.isfinite(second.fun)
     best = second if feasible and second.fun <= first.fun else first
@@ -412,10 +509,21 @@ def combine_stages(first: SearchResult, second: SearchResult, *, problem: str, m
                    "not of the original grid; index refers to the refined grid")
     else:
         message = ""
+    phases: dict[str, float] = {}
+    evals: dict[str, int] = {}
+    for stage in (first, second):
+        for k, v in stage.info.get("phases_s", {"search": stage.wall_time_s}).items():
+            phases[k] = phases.get(k, 0.0) + float(v)
+        for k, n in stage.info.get("cost_evals", {"search": stage.nfev}).items():
+            evals[k] = evals.get(k, 0) + int(n)
+    for k, v in (phases_s or {}).items():
+        phases[k] = phases.get(k, 0.0) + float(v)
+    wall = first.wall_time_s + second.wall_time_s + sum((phases_s or {}).values())
+    extra.update(phases_s=phases, cost_evals=evals)
     return SearchResult(
         problem=problem, method=method, x=best.x, index=best.index, fun=best.fun, objective=best.objective,
         objective_name=best.objective_name, nfev=first.nfev + second.nfev,
         oracle_calls=first.oracle_calls + second.oracle_calls, circuits_run=first.circuits_run + second.circuits_run,
-        shots=first.shots + second.shots, seed=seed, wall_time_s=first.wall_time_s + second.wall_time_s,
+        shots=first.shots + second.shots, seed=seed, wall_time_s=max(wall, wall_time_s or 0.0),
         success=best.success, message=message, history=tuple(history), info={**info, **extra})
 

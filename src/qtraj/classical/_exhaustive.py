@@ -15,7 +15,7 @@ from .._interrupt import interruptible
 from .._limits import SizeLimitError, check_memory, fmt_count, fmt_levels, fmt_seconds, seconds_for
 from .._validation import check_positive_int
 from ..problems.base import Problem
-from ..result import SearchResult, from_finalists
+from ..result import RunClock, SearchResult, from_finalists
 
 __all__ = ["exhaustive", "ExhaustiveTooLarge"]
 
@@ -103,6 +103,7 @@ def exhaustive(
     this machine. ``info["cluster"]`` gives workers, tasks and the measured scheduling
     overhead (1 - task time / (workers x wall)).
     """
+    clock = RunClock()
     if not isinstance(problem, Problem):
         raise TypeError(f"problem: expected a qtraj Problem, got {type(problem).__name__}")
     top_k = check_positive_int("top_k", top_k)
@@ -132,8 +133,9 @@ def exhaustive(
     # each block's K best, the running K best and the merge's temporaries: ~64 bytes a candidate
     check_memory(f"top_k={top_k:,} with chunk_size={chunk_size:,}", 64 * K + 16 * chunk_size,
                  hint="ask for fewer best states or smaller chunks")
-    if client is None:
-        problem.range_topk(0, min(N, 2), K)  # compile / warm up outside the timed search
+    if client is None:  # compile (or load the cached kernels) before the timed search: its own phase
+        with clock.phase("compile"):
+            problem.range_topk(0, min(N, 2), K)
     best_c = np.empty(0)
     best_i = np.empty(0, dtype=np.int64)
 
@@ -185,6 +187,7 @@ def exhaustive(
                     if bar is not None:
                         bar.update(b - a)
     wall = time.perf_counter() - t0
+    clock.add("search", wall)
     if bar is not None:
         bar.close()
     best_c, best_i = _keep_best(best_c, best_i, K)
@@ -195,7 +198,7 @@ def exhaustive(
     margin = 2.0 * problem.batch_rtol * abs(srt[0]) if srt.size else 0.0
     covered = best_c.size >= N or srt.size < K or srt[-1] > srt[0] + margin
     res = from_finalists(
-        problem, "exhaustive", best_c, index=best_i, finalists=K, nfev=N, wall_time_s=wall,
+        problem, "exhaustive", best_c, index=best_i, finalists=K, nfev=N, clock=clock,
         history=[{"stage": "exhaustive", "N": N}],
         info={"states_per_s": N / wall if wall > 0 else math.inf, "finalists_cover_margin": bool(covered),
               **({"cluster": cluster_info} if cluster_info is not None else {})},

@@ -26,6 +26,7 @@ round uses the same integer costs the oracle uses, so classical and quantum agre
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -39,7 +40,7 @@ from .._limits import CircuitTooLarge, check_memory, fmt_count, memory_budget
 from .._two_stage import two_stage
 from .._validation import ArgumentTypeError, as_generator, check_float, check_positive_int, seeded
 from ..problems.base import Problem
-from ..result import SearchResult, from_finalists
+from ..result import RunClock, SearchResult, from_finalists
 from .devices import fake_device, is_fake_device_name
 from .encoding import NoFeasibleState, QuantizedCost, problem_cost
 from .layout import IndexLayout, PackedLayout, ProductLayout
@@ -123,7 +124,10 @@ class SearchSetup:
 
     ``quantization``: the oracle's quantized cost (``None`` when the ideal backend compares
     exact costs); ``backend_auto``: what ``backend="auto"`` chose; ``resources``: the
-    Grover iterate's transpiled resources for circuit backends.
+    Grover iterate's transpiled resources for circuit backends; ``phases_s``: the seconds
+    spent tabulating the costs (``tabulation``) and building the sampler and its circuits
+    (``build``); ``tabulated``: the cost evaluations the tabulation made (the states the
+    register indexes).
     """
 
     sampler: QuantumBackend
@@ -131,6 +135,8 @@ class SearchSetup:
     quantization: QuantizedCost | None = None
     backend_auto: str | None = None
     resources: dict[str, Any] | None = None
+    phases_s: dict[str, float] = field(default_factory=dict)
+    tabulated: int = 0
 
     def info(self) -> dict[str, Any]:
         """The result's ``info`` entries describing the backend and the comparison."""
@@ -204,6 +210,7 @@ def prepare_search(problem: Problem, layout: IndexLayout, backend: Any = "auto",
     the circuits for a Qiskit backend or sampler. ``device``: ``cpu`` or ``gpu`` (Aer on an
     NVIDIA GPU, needs ``qiskit-aer-gpu``; refused at once when missing; ``auto`` then means ``aer``).
     """
+    t_start = time.perf_counter()
     if is_fake_device_name(backend):
         backend = fake_device(backend)
     name = _check_backend(backend)
@@ -245,15 +252,17 @@ def prepare_search(problem: Problem, layout: IndexLayout, backend: Any = "auto",
         else:
             states = np.arange(problem.space.size, dtype=np.int64)
             vals = np.concatenate([problem.cost_range(a, b) for a, b in problem.space.chunks(1 << 22)])
-        return SearchSetup(IdealBackend(states, vals), Comparison(states, vals, problem.space.size, N), None, auto)
+        return _timed(SearchSetup(IdealBackend(states, vals), Comparison(states, vals, problem.space.size, N), None,
+                                  auto), t_start, time.perf_counter(), N)
     if quant is None:
         quant = problem_cost(problem, layout, strategy, resolution, max_value_bits)
     codes = layout.valid_codes()
     states = layout.state_of_code(codes)
     vals = quant.q_of_codes(codes).astype(float)
     comparison = Comparison(states, vals, problem.space.size, N)
+    t_tab = time.perf_counter()
     if name == "ideal":
-        return SearchSetup(IdealBackend(states, vals), comparison, quant, auto)
+        return _timed(SearchSetup(IdealBackend(states, vals), comparison, quant, auto), t_start, t_tab, N)
     if name == "aer":
         be: AerBackend | QiskitBackend = AerBackend(quant, max_memory_bytes=max_memory_bytes, noise_model=noise_model,
                                                     device=dev)
@@ -264,7 +273,13 @@ def prepare_search(problem: Problem, layout: IndexLayout, backend: Any = "auto",
         be = QiskitBackend(quant, device, max_memory_bytes=max_memory_bytes, pass_manager=pass_manager)
     else:
         be = QiskitBackend(quant, backend, max_memory_bytes=max_memory_bytes, pass_manager=pass_manager)
-    return SearchSetup(be, comparison, quant, auto, be.iterate_resources())
+    return _timed(SearchSetup(be, comparison, quant, auto, be.iterate_resources()), t_start, t_tab, N)
+
+
+def _timed(setup: SearchSetup, t_start: float, t_tab: float, tabulated: int) -> SearchSetup:
+    """``setup`` with its account: tabulation from ``t_start`` to ``t_tab``, build from then to now."""
+    return dataclasses.replace(setup, phases_s={"tabulation": t_tab - t_start, "build": time.perf_counter() - t_tab},
+                               tabulated=int(tabulated))
 
 
 @dataclass(frozen=True)
@@ -370,15 +385,18 @@ def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam:
     """Method IV: Dürr–Høyer minimum finding over every state of ``problem.space``.
 
     ``backend``: ``'aer'`` (gate-level circuits on AerSimulator), ``'ideal'`` (exact
-    measurement statistics), ``'auto'`` (Aer when the circuit has at most 16 qubits, else
-    ideal), or a Qiskit ``BackendV2`` / ``BaseSamplerV2`` (compiled by ``pass_manager``, default
+    measurement statistics), ``'auto'`` (Aer when the circuit has at most
+    :data:`AUTO_AER_QUBITS` = 19 qubits, else ideal), or a Qiskit ``BackendV2`` / ``BaseSamplerV2`` (compiled by ``pass_manager``, default
     a preset pass manager for the backend's target). ``strategy``: ``table``, ``separable`` or
     ``auto`` (separable when the problem is). ``budget``: Grover rotations, or ``"K sqrt(N)"``
     (default ``22.5 sqrt(N) + 1.4 log2(N)^2``). ``noise_model``: an Aer ``NoiseModel`` (backend
     ``aer``). ``callback(round, threshold, oracle_calls)`` after every round; ``progress``: a
     progress bar over the budget on stderr (default: on a terminal, once a run has taken 2 s).
     ``device``: ``cpu`` or ``gpu`` (Aer on an NVIDIA GPU; needs ``qiskit-aer-gpu``).
-    ``wall_time_s`` excludes building and transpiling the circuits.
+    ``wall_time_s`` is the whole run: tabulating the N costs the oracle (or the ideal backend)
+    needs, building and transpiling the circuits, the rounds and the finalists, split in
+    ``info["phases_s"]``; ``nfev`` counts the N tabulated costs and the measured states'
+    look-ups (``info["cost_evals"]``: ``tabulation``, ``search``).
 
     Without a feasible state the result has ``success=False`` and ``fun = inf``: when the
     oracle's values (every indexed state's cost) hold no feasible one, the message is
@@ -389,6 +407,7 @@ def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam:
     """
     if not lam > 1:
         raise ValueError(f"lam: the growth factor must be > 1, got {lam}")
+    clock = RunClock()
     layout = ProductLayout(problem.space) if layout is None else layout
     seed, gen = seeded(rng)
     try:
@@ -397,16 +416,18 @@ def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam:
                                noise_model=noise_model, pass_manager=pass_manager, device=device)
     except NoFeasibleState:  # the quantization proved every indexed state infeasible: nothing to run
         first = int(layout.state_of_code(layout.valid_codes()[:1])[0])
+        clock.add("tabulation", clock.elapsed())
         return from_finalists(
-            problem, "durr-hoyer", [math.inf], index=[first], nfev=layout.num_states, wall_time_s=0.0, seed=seed,
+            problem, "durr-hoyer", [math.inf], index=[first], nfev=layout.num_states, clock=clock, seed=seed,
+            cost_evals={"tabulation": layout.num_states},
             info={"N": layout.num_states, "layout": layout.kind, "index_qubits": layout.num_qubits,
                   "oracle": "not built: every state it would index is infeasible"},
             searched=layout.num_states)
+    for phase, seconds in setup.phases_s.items():
+        clock.add(phase, seconds)
     total = parse_budget(budget, layout.num_states)
-    t0 = time.perf_counter()
-    with _progress_bar(progress, total, f"durr-hoyer {problem.name}", callback) as cb:
+    with clock.phase("search"), _progress_bar(progress, total, f"durr-hoyer {problem.name}", callback) as cb:
         run = run_durr_hoyer(setup.sampler, setup.comparison, gen, lam=lam, budget=total, callback=cb)
-    wall = time.perf_counter() - t0
     be = setup.sampler
     info = {**setup.info(), "lambda": lam, **be.info(), "N": run.N, "budget": run.budget, "rounds": run.rounds,
             "oracle_calls_to_final_minimum": run.first_found, "layout": layout.kind,
@@ -415,7 +436,8 @@ def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam:
     # them is feasible; otherwise a run ending on an infeasible state saw only the states it measured
     table_infeasible = not math.isfinite(setup.comparison.min())
     return from_finalists(
-        problem, "durr-hoyer", [run.value], index=[int(run.state)], nfev=run.nfev, wall_time_s=wall, seed=seed,
+        problem, "durr-hoyer", [run.value], index=[int(run.state)], nfev=setup.tabulated + run.nfev, clock=clock,
+        cost_evals={"tabulation": setup.tabulated, "search": run.nfev}, seed=seed,
         history=tuple({"stage": "durr-hoyer", **h} for h in run.history), info=info,
         oracle_calls=run.oracle_calls, circuits_run=be.circuits_run, shots=be.shots,
         searched=layout.num_states if table_infeasible else min(run.nfev, problem.space.size - 1))
@@ -433,16 +455,19 @@ def quantum_random(problem: Problem, n_samples: int | None = None, *, backend: A
     oracle over the subset, whose costs are evaluated classically to compile it
     (``info['oracle_table_evals']``).
     """
+    t0 = time.perf_counter()
     n = check_positive_int("n_samples", problem.search_defaults.n_samples(n_samples, problem.space.size))
     seed, gen = seeded(rng)
     subset = problem.space.sample(n, gen)
     layout = PackedLayout(problem.space, subset)
+    t_sample = time.perf_counter() - t0
     res = durr_hoyer(problem, backend=backend, rng=gen, lam=lam, strategy="table" if resolution is not None else "auto",
                      resolution=resolution, max_value_bits=max_value_bits, budget=budget, layout=layout,
                      max_memory_bytes=max_memory_bytes, noise_model=noise_model, pass_manager=pass_manager,
                      callback=callback, progress=progress, device=device)
-    info = dict(res.info, oracle_table_evals=n, subset_size=n, space_N=problem.space.size)
-    return res.replace(method="quantum-random", seed=seed, info=info)
+    info = dict(res.info, oracle_table_evals=n, subset_size=n, space_N=problem.space.size,
+                phases_s={"sample": t_sample, **res.info["phases_s"]})
+    return res.replace(method="quantum-random", seed=seed, info=info, wall_time_s=res.wall_time_s + t_sample)
 
 
 def quantum_hybrid(problem: Problem, n_samples: int | None = None, radius: Any = None, step: Any = None, *,

@@ -258,7 +258,8 @@ def _stage_fields(results: list[SearchResult], N: int, found: Callable[[SearchRe
         "N": N, "backend": "ideal", "seeds": len(results),
         **calls_summary([found(r) for r in results], [to_find(r) for r in results],
                         [r.oracle_calls for r in results]),
-        "mean_nfev": float(np.mean([r.nfev for r in results])),
+        # the rounds' look-ups: the tabulated costs (the subset, the refined grid) are added by the table
+        "mean_nfev": float(np.mean([r.nfev - r.info.get("cost_evals", {}).get("tabulation", 0) for r in results])),
         "paper_formula": paper_formula,
         "time": _spread([r.fun for r in results]),
     }

@@ -49,6 +49,14 @@ def _history(h: Sequence[HistoryPoint]) -> list[dict[str, Any]]:
              "state": p.state} for p in h]
 
 
+def _in_cost_units(problem: Any, h: Sequence[HistoryPoint]) -> list[dict[str, Any]]:
+    """A history whose thresholds are comparison values of another scale (an oracle's
+    quantized integers), as :func:`_history` with each threshold replaced by its state's cost."""
+    out = _history(h)
+    costs = problem.cost(np.array([p["state"] for p in out], dtype=np.int64))
+    return [{**p, "threshold": float(c)} for p, c in zip(out, costs, strict=True)]
+
+
 def _brachistochrone(sec: Sections, figdir: Path) -> tuple[dict[str, Curve], dict[str, Curve], Curve]:
     b = sec.brachistochrone
     A, B, C = get_problem("paper-A"), get_problem("paper-B"), get_problem("paper-C")
@@ -107,9 +115,12 @@ def _convergence(sec: Sections, figdir: Path) -> tuple[Convergence, Convergence]
     ideal = Convergence(runs=tuple(ConvergenceRun(label=lab, history=h, spent=s) for lab, h, s in runs), minimum=iv.minimum)
     aer = q.aer
     runs = [(f"seed {s}", h, aer.spent_per_seed[s]) for s, h in enumerate(aer.histories)]
-    qmin = min(_history(h)[-1]["threshold"] for _, h, _ in runs)
-    save_figure(convergence_figure([(lab, _history(h), s) for lab, h, s in runs], minimum=qmin,
-                                   ylabel="threshold: quantized cost q of the running best",
+    # the Aer runs compare the oracle's integer costs q; the figure shows each running best's
+    # time, in the same cost units as the ideal backend's figure
+    small = get_problem("paper-A", levels=tuple(aer.levels))
+    save_figure(convergence_figure([(lab, _in_cost_units(small, h), s) for lab, h, s in runs],
+                                   minimum=aer.exhaustive_minimum.time,
+                                   ylabel="threshold: time of the running best [s]",
                                    marks={f"stopping rule: {aer.aer.budget:,.0f}": aer.aer.budget},
                                    title=f"Dürr–Høyer on Aer (gate-level circuits), {aer.aer.N}-state paper-A instance"),
                 figdir / "dh_convergence_aer.png")

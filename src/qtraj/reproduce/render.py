@@ -185,13 +185,15 @@ def methods_section(r: Reproduction) -> str:
          f"{fh.fraction_reaching_paper_F_grid_optimum:.2f} reach F's grid optimum",
          f"median {fh.time.median:.6f}, best {fh.time.best:.6f}", err(fh.time.median)],
         ["IV", f"quantum exhaustive (Example A), ideal, {iv.seeds} seeds", *paper_iv,
-         f"{iv.mean_rounds + 1:,.0f} (one per round)", _qcell(iv), f"{iv.fraction_found:.2f}",
+         f"{iv.N + iv.mean_rounds + 1:,.0f} ({iv.N:,} tabulated by the simulation + {iv.mean_rounds + 1:,.0f}, "
+         "one per round)", _qcell(iv), f"{iv.fraction_found:.2f}",
          f"{iv.seed0.fun:.10f}", err(iv.seed0.fun)],
         ["V", f"quantum random ({v.N} states), ideal, {v.seeds} seeds", *paper_v,
-         f"{v.mean_nfev:,.0f} (+{v.N:,} to compile the oracle table)", _qcell(v), f"{v.fraction_found:.2f}",
+         f"{v.N + v.mean_nfev:,.0f} ({v.N:,} tabulated for the oracle table + {v.mean_nfev:,.0f})", _qcell(v), f"{v.fraction_found:.2f}",
          f"median {v.time.median:.6f}, best {v.time.best:.6f}", err(v.time.median)],
         ["VI", f"quantum hybrid (V, then refined grid), ideal, {vi.seeds} seeds", *paper_vi,
-         f"{vi.mean_nfev:,.0f} (+{v.N:,} + refined grid to compile)", _qcell(vi), f"{vi.fraction_found:.2f}",
+         f"{v.N + b.paper_f.N + vi.mean_nfev:,.0f} ({v.N:,} + {b.paper_f.N:,} tabulated for the two oracle tables "
+         f"+ {vi.mean_nfev:,.0f})", _qcell(vi), f"{vi.fraction_found:.2f}",
          f"median {vi.time.median:.6f}, best {vi.time.best:.6f}", err(vi.time.median)],
     ]
     assert iv.mean_calls_to_find is not None and iv.mean_calls_to_find_over_sqrtN is not None

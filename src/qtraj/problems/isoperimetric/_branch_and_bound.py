@@ -299,7 +299,7 @@ def branch_and_bound(
     # by their accurate cost: the first of the best wins
     batch = -crho[order] * const
     res = from_finalists(problem, "branch-and-bound", batch, digits=fin_d, finalists=None,
-                         nfev=int(st[0] + st[2]), wall_time_s=0.0, history=(stage,), info=info)
+                         nfev=int(st[0] + st[2]), wall_time_s=t_bb, history=(stage,), info=info)
     history = res.history
     if len(history) == 1:
         # one finalist: from_finalists records no ranking, this search always has
@@ -307,4 +307,5 @@ def branch_and_bound(
         history = (stage, {"stage": "finalists", "top": [top]})
     # info exactly as this search has always reported it (the finalists are in the history);
     # the wall time includes the re-ranking of the finalists
-    return res.replace(history=history, info=info, wall_time_s=time.perf_counter() - t0)
+    account = {k: res.info[k] for k in ("phases_s", "cost_evals")}
+    return res.replace(history=history, info={**info, **account}, wall_time_s=time.perf_counter() - t0)
