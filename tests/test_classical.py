@@ -68,7 +68,11 @@ def test_random_search_is_min_of_its_sample_and_seeded():
     r1 = qtraj.random_search(prob, 300, rng=42)
     r2 = qtraj.random_search(prob, 300, rng=42)
     r3 = qtraj.random_search(prob, 300, rng=43)
-    assert r1.to_dict() | {"wall_time_s": 0} == r2.to_dict() | {"wall_time_s": 0}
+    def untimed(r):  # everything but the clock
+        d = r.to_dict()
+        return d | {"wall_time_s": 0, "info": {k: v for k, v in d["info"].items() if k != "phases_s"}}
+
+    assert untimed(r1) == untimed(r2)
     assert r1.index != r3.index or r1.fun != r3.fun
     sample = prob.space.sample(300, rng=42)
     xn = prob.family.nodes

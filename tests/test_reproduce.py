@@ -210,3 +210,22 @@ def test_paper_figures(tmp_path):
         convergence_figure([])
     with pytest.raises(ValueError):
         brachistochrone_figure([("bad", A, (1.0, 2.0))])
+
+
+def test_convergence_histories_in_cost_units():
+    """The Aer figure's runs compare quantized integers; the figure plots each running best's cost."""
+    from qtraj.reproduce.figures import _in_cost_units
+    from qtraj.reproduce.records import HistoryPoint
+
+    small = get_problem("paper-A", levels=(4, 2, 2, 2))
+    r = solve(small, "durr-hoyer", backend="ideal", strategy="table", rng=4)
+    hist = [HistoryPoint(oracle_calls=h["oracle_calls"], threshold=h["threshold"], state=h["state"])
+            for h in r.history if h.get("stage") == "durr-hoyer"]
+    assert all(float(h.threshold).is_integer() for h in hist)  # the oracle's integers, not seconds
+    shown = _in_cost_units(small, hist)
+    states = [h.state for h in hist]
+    expected = small.cost_values(small.space.to_values(np.array(states)))
+    assert [p["threshold"] for p in shown] == pytest.approx(list(expected), rel=1e-12)
+    times = [p["threshold"] for p in shown]
+    assert all(b <= a for a, b in zip(times, times[1:], strict=False))
+    assert min(p["threshold"] for p in shown) < 1.1  # seconds: a travel time near the cycloid's 1.0035

@@ -119,7 +119,7 @@ def _convergence(sec: Sections, figdir: Path) -> tuple[Convergence, Convergence]
     # time, in the same cost units as the ideal backend's figure
     small = get_problem("paper-A", levels=tuple(aer.levels))
     save_figure(convergence_figure([(lab, _in_cost_units(small, h), s) for lab, h, s in runs],
-                                   minimum=aer.exhaustive_minimum.time,
+                                   minimum=float(small.cost(np.array([aer.exhaustive_minimum.index]))[0]),
                                    ylabel="threshold: time of the running best [s]",
                                    marks={f"stopping rule: {aer.aer.budget:,.0f}": aer.aer.budget},
                                    title=f"Dürr–Høyer on Aer (gate-level circuits), {aer.aer.N}-state paper-A instance"),
