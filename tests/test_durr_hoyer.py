@@ -52,7 +52,7 @@ def test_ideal_full_paper_a_19_of_20():
         r = qtraj.durr_hoyer(prob, backend="ideal", rng=seed)
         found += r.index == truth.index
         calls.append(r.oracle_calls)
-        assert r.info["N"] == 2825761 and r.nfev == r.circuits_run + 1
+        assert r.info["N"] == 2825761 and r.nfev == 2825761 + r.circuits_run + 1  # the tabulated costs, then one a round
     assert found >= 19
     assert min(calls) >= dh_budget(2825761)
 

@@ -275,7 +275,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
         with open_client(args.cluster) as client:
             res = solve(problem, args.method, client=client, **kwargs)
     else:
-        res = solve(problem, args.method, **kwargs)
+        with _first_run_notice():
+            res = solve(problem, args.method, **kwargs)
     if auto is not None:
         res = res.replace(info={**res.info, "method_auto": auto})
     if args.plot:
@@ -519,6 +520,21 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     reproduce(out, quick=args.quick, seeds=args.seeds, aer_seeds=args.aer_seeds, certify=args.certify,
               progress=args.progress, command=" ".join(parts))
     return 0
+
+
+#: ``qtraj solve`` on a terminal says once, after this many seconds, that a first run also compiles kernels
+COMPILE_NOTICE_S = 10.0
+
+
+def _first_run_notice() -> contextlib.AbstractContextManager[None]:
+    """On a terminal: one line if the run is still going after :data:`COMPILE_NOTICE_S` (the
+    numba kernels of a family compile on its first run: 10-120 s on 2 shared cores; they are
+    cached for every later run, in the package's ``__pycache__`` or, for a read-only install,
+    numba's user cache folder)."""
+    if not sys.stderr.isatty():
+        return contextlib.nullcontext()
+    return notice_after(COMPILE_NOTICE_S, f"qtraj: still working after {COMPILE_NOTICE_S:g} s (a problem family's "
+                        "first run also compiles its kernels, once: they are cached for later runs)")
 
 
 #: ``qtraj resources`` says on stderr what it is doing once it has taken this many seconds

@@ -252,7 +252,12 @@ def solve(problem: Problem | str, method: str = AUTO, **options: Any) -> SearchR
         m = METHODS[method]
     except (KeyError, TypeError):
         raise ValueError(f"method: unknown {method!r}; choose from {AUTO}, {', '.join(METHODS)}") from None
-    m.check(problem, options)
+    try:
+        m.check(problem, options)
+    except TypeError as exc:
+        if reason is None:
+            raise
+        raise TypeError(f"{exc} (method auto chose {method}: {reason}; name a method to use these options)") from None
     polish = bool(options.pop("polish", False) or False)
     result = m.func(problem, **options)
     if reason is not None:
