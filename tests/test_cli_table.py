@@ -40,7 +40,7 @@ CASES = [
     Case("1 100 Lagrange nodes (was: 205 lines of RankWarning)", ("solve", "paper-A", "--nodes", "100"), 2,
          "nodes: at most 40 free nodes"),
     Case("1 1000 Lagrange nodes (was: > 2 minutes)", ("solve", "paper-A", "--nodes", "1000"), 2, "nodes: at most 40"),
-    Case("1 exhaustive on 201^199 states (was: OverflowError)", ("solve", "pwl-200"), 2,
+    Case("1 exhaustive on 201^199 states (was: OverflowError)", ("solve", "pwl-200", "--method", "exhaustive"), 2,
          "about 10^458 states (201^199) would take longer than the age of the universe"),
     # 4. no feasible state: one outcome, exit status 1 (a result, not a usage error)
     Case("4 moon levels 2, exhaustive: no feasible state", ("solve", "paper-moon", "--levels", "2"), 1, None),
