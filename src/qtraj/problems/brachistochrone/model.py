@@ -41,6 +41,7 @@ from numpy.polynomial import Chebyshev
 from ...space import SearchSpace
 from .._quadrature import adaptive_gauss, gauss_legendre
 from ..base import PaperRecord, Problem, Term
+from .arithmetic_model import BrachistochroneArithmetic
 
 __all__ = [
     "Brachistochrone",
@@ -83,11 +84,11 @@ class Cycloid:
             f = mid - np.sin(mid) - u
             lo = np.where(f < 0, mid, lo)
             hi = np.where(f < 0, hi, mid)
-        return 0.5 * (lo + hi)
+        return np.asarray(0.5 * (lo + hi), dtype=float)
 
     def y(self, x: Any) -> FloatArray:
         """The cycloid's height at abscissa ``x``."""
-        return self.y0 - self.radius * (1 - np.cos(self.theta_of_x(x)))
+        return np.asarray(self.y0 - self.radius * (1 - np.cos(self.theta_of_x(x))), dtype=float)
 
 
 @dataclass(frozen=True)
@@ -341,6 +342,8 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
     checks that its finalists include every state within ``batch_rtol`` of the best.
     """
 
+    #: the cycloid, figures, and the arithmetic oracle's cost model (:meth:`arithmetic_model`)
+    capabilities = frozenset({"reference", "figures", "arithmetic"})
     exhaustive_rate = 8e6
     parallel_inside = True
     # measured: <= 3e-10 relative for states within 1 % of the optimum at 32 nodes
@@ -384,6 +387,10 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
 
     def with_space(self, space: SearchSpace, name: str | None = None) -> PolynomialBrachistochrone:
         return PolynomialBrachistochrone(name or self.name, space, self.family, self.physics, None, self.quad_points)
+
+    def arithmetic_model(self) -> BrachistochroneArithmetic:
+        """The cost model of the reversible quadrature (capability ``"arithmetic"``; uniform grids only)."""
+        return BrachistochroneArithmetic(self)
 
     def path(self, values: Sequence[float]) -> Chebyshev:
         return self.family.path(values)
