@@ -72,8 +72,10 @@ def measure_classical(problem: Problem, *, max_seconds: float = 60.0, sample_sta
     N = problem.space.size
     if N / float(problem.exhaustive_rate) <= max_seconds:
         res = exhaustive(problem, progress=False, max_seconds=max(max_seconds * 10, 60.0))
-        return {"time_s": float(res.wall_time_s), "measured": True, "method": "exhaustive (Method I), measured",
-                "states_per_s": N / res.wall_time_s if res.wall_time_s > 0 else math.inf, "N": N, "result": res}
+        # the whole run but the kernels' one-time compile (cached for later runs), as the extrapolation below
+        t = float(res.wall_time_s) - float(res.info.get("phases_s", {}).get("compile", 0.0))
+        return {"time_s": t, "measured": True, "method": "exhaustive (Method I), measured",
+                "states_per_s": N / t if t > 0 else math.inf, "N": N, "result": res}
     n = min(N, int(sample_states), max(1 << 16, int(2.0 * float(problem.exhaustive_rate))))  # about 2 s
     problem.range_topk(0, min(N, 2), 2)  # compile outside the timing
     t0 = time.perf_counter()
