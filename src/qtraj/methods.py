@@ -130,6 +130,7 @@ _DEVICE = _opt("device", "str", "where Aer simulates: cpu, or gpu (needs an NVID
               choices=("cpu", "gpu"))
 _CLIENT = _opt("client", "str", "a dask.distributed.Client to spread the search over (API only; on the command "
                "line: --cluster)", flag=None)
+_OPTIONS = _opt("options", "str", "the quantum options as one QuantumOptions record (API only)", flag=None)
 _QUANTUM = (_BACKEND, _SEED, _LAM, _RESOLUTION, _VALUE_BITS, _MEMORY, _NOISE, _PASS_MANAGER, _CALLBACK, _PROGRESS,
             _DEVICE)
 
@@ -153,12 +154,20 @@ _TABLE = (
     Method("dp", dynamic_programming, "dynamic programming over a chain-separable cost (exact)", requires="separable"),
     Method("durr-hoyer", durr_hoyer, "Dürr–Høyer minimum finding over every state", paper="Method IV", options=(
         *_QUANTUM, _BUDGET,
-        _opt("strategy", "str", "oracle compilation: table, separable or auto", choices=("table", "separable", "auto")),
+        _opt("oracle", "str", "threshold oracle: table (from every cost), separable (from the cost's terms), arithmetic "
+             "(the cost computed reversibly by the family's circuit, no table; backend aer) or auto",
+             choices=("table", "separable", "arithmetic", "auto")),
+        _opt("strategy", "str", "the older name of --oracle", choices=("table", "separable", "arithmetic", "auto")),
+        _opt("aer_method", "str", "Aer's simulation method for oracle arithmetic: statevector or matrix_product_state "
+             "(default: statevector up to 20 qubits, else matrix_product_state)",
+             choices=("statevector", "matrix_product_state")),
+        _opt("arithmetic_options", "str", "keywords for the family's reversible_cost (a dict; API only)", flag=None),
+        _OPTIONS,
         _opt("layout", "str", "the index layout (an IndexLayout; API only)", flag=None))),
     Method("quantum-random", quantum_random, "Dürr–Høyer over states drawn at random", paper="Method V",
-           options=(_SAMPLES, *_QUANTUM, _BUDGET)),
+           options=(_SAMPLES, *_QUANTUM, _BUDGET, _OPTIONS)),
     Method("quantum-hybrid", quantum_hybrid, "Method V, then Dürr–Høyer over a refined grid", paper="Method VI",
-           options=(_SAMPLES, _RADIUS, _STEP, *_QUANTUM, _REFINE)),
+           options=(_SAMPLES, _RADIUS, _STEP, *_QUANTUM, _REFINE, _OPTIONS)),
     Method("exact", _exact, "the problem family's own exact search of the grid", requires="exact", options=(
         _opt("strategy", "str", "exact search strategy (moon landing: bisect, certify or all)",
              choices=("bisect", "certify", "all")),

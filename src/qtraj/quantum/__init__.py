@@ -5,6 +5,8 @@ In the order data flows:
 * :mod:`.layout`: index registers over the states (product or packed) and their bit order;
 * :mod:`.encoding`: quantized costs (:func:`problem_cost`: table or separable);
 * :mod:`.oracles`: the threshold oracle (phase flip where cost < y);
+* :mod:`.arithmetic`, :mod:`.arithmetic_aer`: the arithmetic threshold oracle from a family's
+  reversible cost circuit (no table), and its runs on Aer (statevector or matrix product state);
 * :mod:`.grover`: state preparation, diffusion, the Grover iterate, search circuits, resources;
 * :mod:`.samplers`: what measures ``A G_y^r |0>``: Aer, any Qiskit backend or sampler, the
   exact ideal statistics, the rank model;
@@ -15,6 +17,8 @@ In the order data flows:
 * :mod:`.estimate`, :mod:`.ft_model`: what a search costs on a fault-tolerant machine.
 """
 
+from .arithmetic import ArithmeticIterateGate, ArithmeticOracleGate, arithmetic_iterate, arithmetic_oracle
+from .arithmetic_aer import ArithmeticAerBackend
 from .decode import Decoded, decode_counts
 from .encoding import QuantizedCost, problem_cost, separable_cost, table_cost
 from .estimate import GateCounts, OracleEstimate, ResourceEstimate, estimate_resources
@@ -44,6 +48,7 @@ from .minimum_finding import (
     quantum_random,
     run_durr_hoyer,
 )
+from .options import QuantumOptions
 from .oracles import (
     ThresholdOracleGate,
     encoder,
@@ -80,4 +85,6 @@ __all__ = [
     "AerBackend", "IdealBackend", "QiskitBackend", "QuantumBackend", "RankBackend",
     "DHStatistics", "calls_summary", "dh_statistics", "rank_model_statistics",
     "estimate_resources", "ResourceEstimate", "OracleEstimate", "GateCounts", "FaultTolerantModel", "FTTime",
+    "ArithmeticOracleGate", "ArithmeticIterateGate", "arithmetic_oracle", "arithmetic_iterate", "ArithmeticAerBackend",
+    "QuantumOptions",
 ]

@@ -43,6 +43,7 @@ from ..result import SearchResult, from_finalists
 from .devices import fake_device, is_fake_device_name
 from .encoding import NoFeasibleState, QuantizedCost, problem_cost
 from .layout import IndexLayout, PackedLayout, ProductLayout
+from .options import QuantumOptions
 from .samplers import (
     AerBackend,
     IdealBackend,
@@ -53,7 +54,7 @@ from .samplers import (
 )
 
 __all__ = ["durr_hoyer", "quantum_random", "quantum_hybrid", "dh_budget", "parse_budget", "prepare_search", "run_durr_hoyer",
-           "Comparison", "RankComparison", "SearchSetup", "DHRun", "AUTO_AER_QUBITS"]
+           "Comparison", "RankComparison", "LazyComparison", "SearchSetup", "DHRun", "AUTO_AER_QUBITS", "QuantumOptions"]
 
 #: the largest circuit ``backend="auto"`` hands to Aer, in qubits (index + value); above it, the
 #: ideal backend. Measured here (2 shared cores): a whole Dürr–Høyer run of ``paper-A --levels 6``
@@ -117,6 +118,42 @@ class RankComparison:
         return int(gen.integers(0, self.N))
 
 
+class LazyComparison:
+    """The comparison values of the arithmetic oracle, computed only for the states measured.
+
+    A state's value is the integer the family's reversible circuit writes into its cost
+    register (:meth:`~qtraj.reversible.ReversibleCost.emulate`, ``+inf`` where ``valid = 0``):
+    exactly what the oracle compares with the threshold. No table is built: each distinct
+    state is emulated once (:attr:`evaluated` holds them, in the order first seen), so the
+    classical side of Dürr–Høyer evaluates only the candidates it measures. :meth:`min` is
+    unknown (``nan``) without a table.
+    """
+
+    def __init__(self, problem: Problem, rc: Any, N: int):
+        self.space = problem.space
+        self.rc = rc
+        self.N = int(N)
+        self.evaluated: dict[int, float] = {}
+
+    def __call__(self, state: int) -> float:
+        if state < 0:
+            return math.inf
+        s = int(state)
+        v = self.evaluated.get(s)
+        if v is None:
+            digits = [int(d) for d in self.space.digits(np.array([s], dtype=np.int64))[0]]
+            q = self.rc.emulate(digits)
+            v = math.inf if q is None else float(q)
+            self.evaluated[s] = v
+        return v
+
+    def min(self) -> float:
+        return math.nan
+
+    def random_state(self, gen: np.random.Generator) -> int:
+        return int(gen.integers(0, self.N))
+
+
 @dataclass(frozen=True)
 class SearchSetup:
     """What Dürr–Høyer's loop needs, built in one step: the sampler and the compared values.
@@ -127,17 +164,23 @@ class SearchSetup:
     """
 
     sampler: QuantumBackend
-    comparison: Comparison | RankComparison
+    comparison: Comparison | RankComparison | LazyComparison
     quantization: QuantizedCost | None = None
     backend_auto: str | None = None
     resources: dict[str, Any] | None = None
+    arithmetic: dict[str, Any] | None = None
 
     def info(self) -> dict[str, Any]:
         """The result's ``info`` entries describing the backend and the comparison."""
         out: dict[str, Any] = {}
         if self.backend_auto is not None:
             out["backend_auto"] = self.backend_auto
-        if self.quantization is None:
+        if self.arithmetic is not None:
+            out["oracle"] = "arithmetic"
+            out["arithmetic"] = self.arithmetic
+            out["cost_table"] = ("none built: the oracle computes the cost reversibly; only the measured "
+                                 "candidates are evaluated classically")
+        elif self.quantization is None:
             out["comparison"] = "exact costs (the limit of fine resolution)"
         else:
             out["quantization"] = self.quantization.describe()
@@ -193,8 +236,12 @@ def parse_budget(budget: float | str | None, N: int) -> float:
 def prepare_search(problem: Problem, layout: IndexLayout, backend: Any = "auto", *, strategy: str = "auto",
                    resolution: float | None = None, max_value_bits: int = 7,
                    max_memory_bytes: int | None = None, noise_model: Any = None,
-                   pass_manager: Any = None, device: str = "cpu") -> SearchSetup:
+                   pass_manager: Any = None, device: str = "cpu", aer_method: str | None = None,
+                   arithmetic_options: Any = None) -> SearchSetup:
     """Validate the backend, quantize the costs once, build the sampler and the compared values.
+
+    ``strategy="arithmetic"`` (the oracle; see :func:`durr_hoyer`) quantizes nothing: the
+    family's reversible circuit computes the cost (:func:`_prepare_arithmetic`).
 
     For circuit backends the values are the oracle's quantized costs; for ``ideal`` they
     are the same quantized costs when ``resolution`` or ``strategy`` is given, else the
@@ -204,6 +251,13 @@ def prepare_search(problem: Problem, layout: IndexLayout, backend: Any = "auto",
     the circuits for a Qiskit backend or sampler. ``device``: ``cpu`` or ``gpu`` (Aer on an
     NVIDIA GPU, needs ``qiskit-aer-gpu``; refused at once when missing; ``auto`` then means ``aer``).
     """
+    if strategy == "arithmetic":
+        return _prepare_arithmetic(problem, layout, backend, max_memory_bytes=max_memory_bytes, noise_model=noise_model,
+                                   pass_manager=pass_manager, device=device, aer_method=aer_method,
+                                   resolution=resolution, options=arithmetic_options)
+    if aer_method is not None:
+        raise ValueError(f"aer_method: applies to oracle 'arithmetic' (the table and separable oracles run on Aer's "
+                         f"statevector), got aer_method={aer_method!r} with oracle {strategy!r}")
     if is_fake_device_name(backend):
         backend = fake_device(backend)
     name = _check_backend(backend)
@@ -267,6 +321,47 @@ def prepare_search(problem: Problem, layout: IndexLayout, backend: Any = "auto",
     return SearchSetup(be, comparison, quant, auto, be.iterate_resources())
 
 
+def arithmetic_cost(problem: Problem, options: Any = None) -> Any:
+    """``problem.reversible_cost(**options)``, checked; a problem without the capability
+    ``"arithmetic"`` is refused in one line with the family's reason (``ValueError``)."""
+    from .arithmetic import check_reversible_cost
+
+    opts = dict(options or {})
+    if not problem.supports("arithmetic"):
+        problem.reversible_cost(**opts)  # the family's own reason (a ValueError)
+        raise ValueError(f"oracle 'arithmetic': {problem.name} ({type(problem).__name__}) declares no reversible cost "
+                         "(capability 'arithmetic')")
+    return check_reversible_cost(problem.reversible_cost(**opts))
+
+
+def _prepare_arithmetic(problem: Problem, layout: IndexLayout, backend: Any, *, max_memory_bytes: int | None,
+                        noise_model: Any, pass_manager: Any, device: str, aer_method: str | None,
+                        resolution: float | None, options: Any) -> SearchSetup:
+    """The sampler and the lazy comparison of the arithmetic oracle: no cost is tabulated."""
+    from .arithmetic import product_layout_of
+    from .arithmetic_aer import ArithmeticAerBackend
+
+    if not (isinstance(backend, str) and backend in ("aer", "auto")):
+        raise ValueError(f"oracle 'arithmetic': runs its circuits on backend 'aer' (statevector or matrix_product_state); "
+                         f"got backend={backend!r} (the ideal backend needs every state's cost: use oracle 'table')")
+    if noise_model is not None:
+        raise ValueError("oracle 'arithmetic': noise_model is not supported (a noisy 100-qubit circuit has no MPS form); "
+                         "use oracle 'table' or 'separable'")
+    if pass_manager is not None:
+        raise ValueError("oracle 'arithmetic': pass_manager applies to a Qiskit backend or sampler, not to backend 'aer'")
+    if resolution is not None:
+        raise ValueError("oracle 'arithmetic': resolution does not apply (the fixed-point width is the family's); "
+                         "pass the family's options instead")
+    rc = arithmetic_cost(problem, options)
+    lay = product_layout_of(rc, layout)
+    be = ArithmeticAerBackend(rc, lay, aer_method, max_memory_bytes=max_memory_bytes, device=aer_device(device))
+    info = {"reversible_cost": dict(rc.info()), "word_bits": int(rc.word_bits), "fraction_bits": int(rc.fraction_bits),
+            "threshold": "a register of word_bits + 1 qubits loaded by X gates at the start of each round's circuit; "
+                         "one compiled iterate serves every round"}
+    auto = "chose aer (oracle 'arithmetic')" if backend == "auto" else None
+    return SearchSetup(be, LazyComparison(problem, rc, lay.num_states), None, auto, None, info)
+
+
 @dataclass(frozen=True)
 class DHRun:
     """One Dürr–Høyer run (Algorithm 2): the final state and what it spent.
@@ -287,7 +382,7 @@ class DHRun:
     history: tuple[dict[str, Any], ...] = field(default_factory=tuple)
 
 
-def run_durr_hoyer(sampler: QuantumBackend, comparison: Comparison | RankComparison, rng: Any = None, *,
+def run_durr_hoyer(sampler: QuantumBackend, comparison: Comparison | RankComparison | LazyComparison, rng: Any = None, *,
                    lam: float = 1.34, budget: float | str | None = None,
                    callback: Callable[[int, float, int], object] | None = None) -> DHRun:
     """Algorithm 2 of the paper with ``sampler`` measuring ``A G_y^r |0>`` and ``comparison``
@@ -362,23 +457,41 @@ class _progress_bar:
 
 
 def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam: float = 1.34,
-               strategy: str = "auto", resolution: float | None = None, max_value_bits: int = 7,
+               strategy: str | None = None, resolution: float | None = None, max_value_bits: int = 7,
                budget: float | str | None = None, layout: IndexLayout | None = None,
                max_memory_bytes: int | None = None, noise_model: Any = None, pass_manager: Any = None,
                callback: Callable[[int, float, int], object] | None = None,
-               progress: bool | None = None, device: str = "cpu") -> SearchResult:
+               progress: bool | None = None, device: str = "cpu", oracle: str = "auto",
+               aer_method: str | None = None, arithmetic_options: Any = None,
+               options: QuantumOptions | None = None) -> SearchResult:
     """Method IV: Dürr–Høyer minimum finding over every state of ``problem.space``.
 
     ``backend``: ``'aer'`` (gate-level circuits on AerSimulator), ``'ideal'`` (exact
-    measurement statistics), ``'auto'`` (Aer when the circuit has at most 16 qubits, else
-    ideal), or a Qiskit ``BackendV2`` / ``BaseSamplerV2`` (compiled by ``pass_manager``, default
-    a preset pass manager for the backend's target). ``strategy``: ``table``, ``separable`` or
-    ``auto`` (separable when the problem is). ``budget``: Grover rotations, or ``"K sqrt(N)"``
-    (default ``22.5 sqrt(N) + 1.4 log2(N)^2``). ``noise_model``: an Aer ``NoiseModel`` (backend
-    ``aer``). ``callback(round, threshold, oracle_calls)`` after every round; ``progress``: a
-    progress bar over the budget on stderr (default: on a terminal, once a run has taken 2 s).
-    ``device``: ``cpu`` or ``gpu`` (Aer on an NVIDIA GPU; needs ``qiskit-aer-gpu``).
+    measurement statistics), ``'auto'`` (Aer when the circuit has at most
+    :data:`AUTO_AER_QUBITS` qubits, else ideal), or a Qiskit ``BackendV2`` / ``BaseSamplerV2``
+    (compiled by ``pass_manager``, default a preset pass manager for the backend's target).
+    ``oracle`` (``strategy`` is its older name): ``table``, ``separable``, ``arithmetic`` or
+    ``auto`` (separable when the problem is, else table). ``budget``: Grover rotations, or
+    ``"K sqrt(N)"`` (default ``22.5 sqrt(N) + 1.4 log2(N)^2``). ``noise_model``: an Aer
+    ``NoiseModel`` (backend ``aer``). ``callback(round, threshold, oracle_calls)`` after every
+    round; ``progress``: a progress bar over the budget on stderr (default: on a terminal, once
+    a run has taken 2 s). ``device``: ``cpu`` or ``gpu`` (Aer on an NVIDIA GPU; needs
+    ``qiskit-aer-gpu``). ``options``: the same options as one
+    :class:`~qtraj.quantum.options.QuantumOptions` (then give none of them as keywords).
     ``wall_time_s`` excludes building and transpiling the circuits.
+
+    **The arithmetic oracle** (``oracle="arithmetic"``, problems with the capability
+    ``"arithmetic"``): the family's reversible circuit computes the fixed-point cost from the
+    index register (:mod:`qtraj.quantum.arithmetic`) and no cost is tabulated. The circuits
+    run on Aer (``backend`` ``aer`` or ``auto``); ``aer_method``: ``statevector``,
+    ``matrix_product_state`` or ``None`` (statevector up to
+    :data:`~qtraj.quantum.arithmetic_aer.STATEVECTOR_MAX_QUBITS` qubits, MPS beyond).
+    ``arithmetic_options``: keywords for ``problem.reversible_cost``. The classical side
+    evaluates only the candidates it measures: each distinct measured state once in fixed
+    point (the next threshold) and once with the float cost (the answer), so ``nfev`` is the
+    number of distinct candidates; the answer is the candidate with the best float cost, and
+    ``info['fixed_point_ranking']`` says where the fixed-point order of the candidates
+    disagrees with the float order.
 
     Without a feasible state the result has ``success=False`` and ``fun = inf``: when the
     oracle's values (every indexed state's cost) hold no feasible one, the message is
@@ -387,14 +500,25 @@ def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam:
     state is infeasible (no oracle could mark one); a run that merely ended on an infeasible
     state says it found none among the states it measured.
     """
-    if not lam > 1:
-        raise ValueError(f"lam: the growth factor must be > 1, got {lam}")
+    opts = QuantumOptions.build(options, strategy, backend=backend, lam=lam, oracle=oracle, resolution=resolution,
+                                max_value_bits=max_value_bits, max_memory_bytes=max_memory_bytes,
+                                noise_model=noise_model, pass_manager=pass_manager, callback=callback,
+                                progress=progress, device=device, aer_method=aer_method,
+                                arithmetic_options=arithmetic_options)
+    return _durr_hoyer(problem, opts, rng=rng, budget=budget, layout=layout)
+
+
+def _durr_hoyer(problem: Problem, opts: QuantumOptions, *, rng: Any = None, budget: float | str | None = None,
+                layout: IndexLayout | None = None) -> SearchResult:
+    """:func:`durr_hoyer` with its options as one record."""
     layout = ProductLayout(problem.space) if layout is None else layout
     seed, gen = seeded(rng)
+    t_start = time.perf_counter()
     try:
-        setup = prepare_search(problem, layout, backend, strategy=strategy, resolution=resolution,
-                               max_value_bits=max_value_bits, max_memory_bytes=max_memory_bytes,
-                               noise_model=noise_model, pass_manager=pass_manager, device=device)
+        setup = prepare_search(problem, layout, opts.backend, strategy=opts.oracle, resolution=opts.resolution,
+                               max_value_bits=opts.max_value_bits, max_memory_bytes=opts.max_memory_bytes,
+                               noise_model=opts.noise_model, pass_manager=opts.pass_manager, device=opts.device,
+                               aer_method=opts.aer_method, arithmetic_options=opts.arithmetic_options)
     except NoFeasibleState:  # the quantization proved every indexed state infeasible: nothing to run
         first = int(layout.state_of_code(layout.valid_codes()[:1])[0])
         return from_finalists(
@@ -404,13 +528,17 @@ def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam:
             searched=layout.num_states)
     total = parse_budget(budget, layout.num_states)
     t0 = time.perf_counter()
-    with _progress_bar(progress, total, f"durr-hoyer {problem.name}", callback) as cb:
-        run = run_durr_hoyer(setup.sampler, setup.comparison, gen, lam=lam, budget=total, callback=cb)
+    with _progress_bar(opts.progress, total, f"durr-hoyer {problem.name}", opts.callback) as cb:
+        run = run_durr_hoyer(setup.sampler, setup.comparison, gen, lam=opts.lam, budget=total, callback=cb)
     wall = time.perf_counter() - t0
     be = setup.sampler
-    info = {**setup.info(), "lambda": lam, **be.info(), "N": run.N, "budget": run.budget, "rounds": run.rounds,
+    info = {**setup.info(), "lambda": opts.lam, **be.info(), "N": run.N, "budget": run.budget, "rounds": run.rounds,
             "oracle_calls_to_final_minimum": run.first_found, "layout": layout.kind,
-            "index_qubits": layout.num_qubits, "found_true_minimum": bool(run.value <= setup.comparison.min())}
+            "index_qubits": layout.num_qubits}
+    if isinstance(setup.comparison, LazyComparison):
+        return _arithmetic_result(problem, setup.comparison, run, info, seed=seed, be=be,
+                                  wall=time.perf_counter() - t_start, search_wall=wall)
+    info["found_true_minimum"] = bool(run.value <= setup.comparison.min())
     # the compared values cover every state the register indexes: none finite proves that none of
     # them is feasible; otherwise a run ending on an infeasible state saw only the states it measured
     table_infeasible = not math.isfinite(setup.comparison.min())
@@ -421,26 +549,93 @@ def durr_hoyer(problem: Problem, *, backend: Any = "auto", rng: Any = None, lam:
         searched=layout.num_states if table_infeasible else min(run.nfev, problem.space.size - 1))
 
 
+def fixed_point_ranking(states: Any, fixed: Any, floats: Any, limit: int = 10) -> dict[str, Any]:
+    """Where the fixed-point order of ``states`` disagrees with their float costs.
+
+    ``discordant_pairs``: pairs ranked one way by the fixed-point values and the other way
+    by the float costs (``+inf`` for infeasible; a fixed-point tie between different float
+    costs counts too); ``examples``: up to ``limit`` of them as ``[state_a, state_b]`` with
+    ``a`` the fixed-point smaller (or tied, first seen).
+    """
+    st = np.asarray(states, dtype=np.int64)
+    fx = np.asarray(fixed, dtype=float)
+    fl = np.asarray(floats, dtype=float)
+    examples: list[list[int]] = []
+    count = 0
+    for i in range(st.size):
+        for j in range(i + 1, st.size):
+            a, b = (i, j) if fx[i] <= fx[j] else (j, i)
+            if fx[a] == fx[b] == math.inf:
+                continue
+            if (fx[a] < fx[b] and fl[a] > fl[b]) or (fx[a] == fx[b] and fl[a] != fl[b]):
+                count += 1
+                if len(examples) < limit:
+                    examples.append([int(st[a]), int(st[b])])
+    best_fixed = int(st[int(np.argmin(fx))]) if st.size else None
+    best_float = int(st[int(np.argmin(fl))]) if st.size else None
+    return {"candidates": int(st.size), "discordant_pairs": count, "examples": examples,
+            "fixed_point_best": best_fixed, "float_best": best_float,
+            "agree_on_best": bool(best_fixed == best_float or (st.size and fl[st == best_fixed][0] == np.min(fl)))}
+
+
+def _arithmetic_result(problem: Problem, comp: LazyComparison, run: DHRun, info: dict[str, Any], *, seed: int | None,
+                       be: QuantumBackend, wall: float, search_wall: float) -> SearchResult:
+    """The result of an arithmetic-oracle run: only the measured candidates evaluated (see :func:`durr_hoyer`)."""
+    states = np.array(list(comp.evaluated), dtype=np.int64)
+    fixed = np.array([comp.evaluated[int(s)] for s in states], dtype=float)
+    t0 = time.perf_counter()
+    floats = np.asarray(problem.cost(states), dtype=float)
+    ranking = fixed_point_ranking(states, fixed, floats)
+    k = int(states.size)
+    info = {**info, "fixed_point_evals": k, "float_cost_evals": k, "accurate_cost_evals": k,
+            "fixed_point_ranking": ranking, "durr_hoyer_state": int(run.state),
+            "found_true_minimum": None,
+            "found_true_minimum_note": "unknown without a cost table: compare with method 'exhaustive'",
+            "search_time_s": search_wall}
+    message = ""
+    if not ranking["agree_on_best"]:
+        message = (f"fixed point and float cost disagree on the best of the {k} measured candidates: Dürr–Høyer's "
+                   f"state {ranking['fixed_point_best']} (fixed point), the answer state {ranking['float_best']} "
+                   "(float cost)")
+    res = from_finalists(
+        problem, "durr-hoyer", floats, index=states, nfev=k, wall_time_s=0.0, seed=seed,
+        history=tuple({"stage": "durr-hoyer", **h} for h in run.history), info=info, message=message,
+        oracle_calls=run.oracle_calls, circuits_run=be.circuits_run, shots=be.shots,
+        searched=min(k, problem.space.size - 1))
+    return res.replace(wall_time_s=wall + (time.perf_counter() - t0))
+
+
 def quantum_random(problem: Problem, n_samples: int | None = None, *, backend: Any = "auto", rng: Any = None,
                    lam: float = 1.34, resolution: float | None = None, max_value_bits: int = 7,
                    budget: float | str | None = None, max_memory_bytes: int | None = None,
                    noise_model: Any = None, pass_manager: Any = None,
                    callback: Callable[[int, float, int], object] | None = None,
-                   progress: bool | None = None, device: str = "cpu") -> SearchResult:
+                   progress: bool | None = None, device: str = "cpu",
+                   options: QuantumOptions | None = None) -> SearchResult:
     """Method V: Dürr–Høyer over ``n_samples`` states drawn uniformly at random.
 
     A packed register indexes the subset (``ceil(log2 n)`` qubits); the oracle is a table
     oracle over the subset, whose costs are evaluated classically to compile it
-    (``info['oracle_table_evals']``).
+    (``info['oracle_table_evals']``). ``options``: the quantum options as one
+    :class:`~qtraj.quantum.options.QuantumOptions` (see :func:`durr_hoyer`).
     """
+    opts = QuantumOptions.build(options, backend=backend, lam=lam, resolution=resolution,
+                                max_value_bits=max_value_bits, max_memory_bytes=max_memory_bytes,
+                                noise_model=noise_model, pass_manager=pass_manager, callback=callback,
+                                progress=progress, device=device)
+    return _quantum_random(problem, n_samples, opts, rng=rng, budget=budget)
+
+
+def _quantum_random(problem: Problem, n_samples: int | None, opts: QuantumOptions, *, rng: Any = None,
+                    budget: float | str | None = None) -> SearchResult:
+    if opts.oracle not in ("auto", "table"):
+        raise ValueError(f"oracle {opts.oracle!r}: Method V indexes a random subset with a table oracle (oracle 'table')")
     n = check_positive_int("n_samples", problem.search_defaults.n_samples(n_samples, problem.space.size))
     seed, gen = seeded(rng)
     subset = problem.space.sample(n, gen)
     layout = PackedLayout(problem.space, subset)
-    res = durr_hoyer(problem, backend=backend, rng=gen, lam=lam, strategy="table" if resolution is not None else "auto",
-                     resolution=resolution, max_value_bits=max_value_bits, budget=budget, layout=layout,
-                     max_memory_bytes=max_memory_bytes, noise_model=noise_model, pass_manager=pass_manager,
-                     callback=callback, progress=progress, device=device)
+    sub = opts.replace(oracle="table" if opts.resolution is not None else "auto")
+    res = _durr_hoyer(problem, sub, rng=gen, budget=budget, layout=layout)
     info = dict(res.info, oracle_table_evals=n, subset_size=n, space_N=problem.space.size)
     return res.replace(method="quantum-random", seed=seed, info=info)
 
@@ -450,25 +645,25 @@ def quantum_hybrid(problem: Problem, n_samples: int | None = None, radius: Any =
                    max_value_bits: int = 7, refine_budget: int = 10**6,
                    max_memory_bytes: int | None = None, noise_model: Any = None, pass_manager: Any = None,
                    callback: Callable[[int, float, int], object] | None = None,
-                   progress: bool | None = None, device: str = "cpu") -> SearchResult:
+                   progress: bool | None = None, device: str = "cpu",
+                   options: QuantumOptions | None = None) -> SearchResult:
     """Method VI: Method V, then Dürr–Høyer over the refined grid around its result.
 
     The refinement is the classical hybrid's (:func:`qtraj.classical.hybrid`, through the
     shared two-stage driver): the preset's windows (Example F's on ``paper-A``) or the
-    generic default.
+    generic default. ``options``: the quantum options as one
+    :class:`~qtraj.quantum.options.QuantumOptions` (see :func:`durr_hoyer`).
     """
+    opts = QuantumOptions.build(options, backend=backend, lam=lam, resolution=resolution,
+                                max_value_bits=max_value_bits, max_memory_bytes=max_memory_bytes,
+                                noise_model=noise_model, pass_manager=pass_manager, callback=callback,
+                                progress=progress, device=device)
 
     def first(p: Problem, n: int, gen: np.random.Generator) -> SearchResult:
-        return quantum_random(p, n, backend=backend, rng=gen, lam=lam, resolution=resolution,
-                              max_value_bits=max_value_bits, max_memory_bytes=max_memory_bytes,
-                              noise_model=noise_model, pass_manager=pass_manager, callback=callback, progress=progress,
-                              device=device)
+        return _quantum_random(p, n, opts, rng=gen)
 
     def second(fine: Problem, gen: np.random.Generator) -> SearchResult:
-        return durr_hoyer(fine, backend=backend, rng=gen, lam=lam, resolution=resolution,
-                          max_value_bits=max_value_bits, max_memory_bytes=max_memory_bytes,
-                          noise_model=noise_model, pass_manager=pass_manager, callback=callback, progress=progress,
-                              device=device)
+        return _durr_hoyer(fine, opts, rng=gen)
 
     return two_stage(problem, "quantum-hybrid", first, second, n_samples=n_samples, radius=radius, step=step,
                      refine_budget=refine_budget, rng=rng, stage_names=("quantum-random", "refined-durr-hoyer"))

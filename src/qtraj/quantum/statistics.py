@@ -19,7 +19,7 @@ import numpy as np
 from .._validation import check_positive_int
 from ..problems.base import Problem
 from .layout import IndexLayout, ProductLayout
-from .minimum_finding import Comparison, RankComparison, dh_budget, prepare_search, run_durr_hoyer
+from .minimum_finding import Comparison, LazyComparison, RankComparison, dh_budget, prepare_search, run_durr_hoyer
 from .samplers import QuantumBackend, RankBackend
 
 __all__ = ["DHStatistics", "dh_statistics", "rank_model_statistics", "calls_summary"]
@@ -126,6 +126,9 @@ def dh_statistics(problem: Problem, seeds: Any = 100, *, backend: Any = "ideal",
     layout = ProductLayout(problem.space) if layout is None else layout
     setup = prepare_search(problem, layout, backend, strategy=strategy, resolution=resolution,
                            max_value_bits=max_value_bits, max_memory_bytes=max_memory_bytes)
+    if isinstance(setup.comparison, LazyComparison):
+        raise ValueError("strategy 'arithmetic': the statistics need every state's cost (how often the true minimum "
+                         "was found); run durr_hoyer with oracle='arithmetic' per seed instead")
     return _statistics(setup.sampler, setup.comparison, seeds, lam, budget, keep_histories, setup.info(), progress)
 
 
