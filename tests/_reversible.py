@@ -2,7 +2,7 @@
 
 ``LinearCost``: ``c(d) = c0 + sum_k w_k d_k (mod 2^w)``, computed by controlled constant
 additions (each index bit loads its constant into a scratch register with CX gates, Qiskit's
-``CDKMRippleCarryAdder`` adds it into the cost register, the CX gates unload it); ``valid =
+``adder_ripple_c04`` (CDKM) adds it into the cost register, the CX gates unload it); ``valid =
 [c(d) < V]`` by a comparison (the carry of ``V + ~c``). ``garbage=True`` leaves a copy of the
 first index bit in a work qubit (the contract allows workspace garbage; the oracle must clean it).
 
@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 from qiskit import QuantumCircuit, QuantumRegister, transpile
-from qiskit.circuit.library import CDKMRippleCarryAdder
+from qiskit.synthesis import adder_ripple_c04
 
 
 class LinearCost:
@@ -70,7 +70,7 @@ class LinearCost:
         for i in range(w):
             if (self.c0 >> i) & 1:
                 qc.x(cost[i])
-        adder = CDKMRippleCarryAdder(w, kind="fixed").to_gate()
+        adder = adder_ripple_c04(w, kind="fixed").to_gate()
         off = 0
         for k, b in enumerate(self.index_bits):
             for j in range(b):
@@ -91,7 +91,7 @@ class LinearCost:
             for i in range(w):
                 if (v >> i) & 1:
                     qc.x(scratch[i])
-            half = CDKMRippleCarryAdder(w, kind="half").to_gate()
+            half = adder_ripple_c04(w, kind="half").to_gate()
             qc.x(cost)
             qc.append(half, [*cost, *scratch, cout, helper])
             qc.cx(cout, valid[0])

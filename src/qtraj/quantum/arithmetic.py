@@ -11,7 +11,7 @@ No cost is tabulated. A family that declares the capability ``"arithmetic"`` han
 
 1. **used codes**: for every variable whose levels ``L_k`` are not a power of two, a flag
    ``u_k = [d_k < L_k]`` (the constant ``L_k`` loaded into a scratch register by X gates,
-   the carry of ``L_k + ~d_k`` from Qiskit's :class:`~qiskit.circuit.library.CDKMRippleCarryAdder`,
+   the carry of ``L_k + ~d_k`` from Qiskit's Cuccaro-Draper-Kutin-Moulton ripple-carry adder (:func:`qiskit.synthesis.adder_ripple_c04`),
    copied out, the adder undone): unused codes are never marked, whatever ``U`` does on them;
 2. ``U``;
 3. **comparison** ``below = [c < t]``: the carry out of ``t + ~c`` (X on the cost register,
@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 from qiskit.circuit import ClassicalRegister, Gate, QuantumCircuit, QuantumRegister
-from qiskit.circuit.library import CDKMRippleCarryAdder
+from qiskit.synthesis import adder_ripple_c04
 
 from ..reversible.cost import ReversibleCost
 from .grover import DiffusionGate, state_preparation
@@ -147,12 +147,12 @@ def _carry_compare(qc: QuantumCircuit, a: Sequence[Any], b: Sequence[Any], carry
     changed and ``a`` complemented; :func:`_carry_compare_inverse` undoes it."""
     m = len(a)
     qc.x(list(a))
-    qc.append(CDKMRippleCarryAdder(m, kind="half").to_gate(label="b+=~a"), [*a, *b, carry, helper])
+    qc.append(adder_ripple_c04(m, kind="half").to_gate(label="b+=~a"), [*a, *b, carry, helper])
 
 
 def _carry_compare_inverse(qc: QuantumCircuit, a: Sequence[Any], b: Sequence[Any], carry: Any, helper: Any) -> None:
     m = len(a)
-    g = CDKMRippleCarryAdder(m, kind="half").to_gate(label="b+=~a").inverse()
+    g = adder_ripple_c04(m, kind="half").to_gate(label="b+=~a").inverse()
     qc.append(g, [*a, *b, carry, helper])
     qc.x(list(a))
 
