@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 import pytest
-from _reversible import LinearCost, bits_of, int_of, linear_problem, run_basis
 
 import qtraj
+from _reversible import LinearCost, bits_of, int_of, linear_problem, run_basis
 from qtraj.quantum import QuantumOptions, durr_hoyer
 from qtraj.quantum.arithmetic import (
     ArithmeticOracleGate,

@@ -17,7 +17,12 @@ In the order data flows:
 * :mod:`.estimate`, :mod:`.ft_model`: what a search costs on a fault-tolerant machine.
 """
 
-from .arithmetic import ArithmeticIterateGate, ArithmeticOracleGate, arithmetic_iterate, arithmetic_oracle
+from .arithmetic import (
+    ArithmeticIterateGate,
+    ArithmeticOracleGate,
+    arithmetic_iterate,
+    arithmetic_oracle,
+)
 from .arithmetic_aer import ArithmeticAerBackend
 from .decode import Decoded, decode_counts
 from .encoding import QuantizedCost, problem_cost, separable_cost, table_cost

@@ -19,7 +19,14 @@ import numpy as np
 from .._validation import check_positive_int
 from ..problems.base import Problem
 from .layout import IndexLayout, ProductLayout
-from .minimum_finding import Comparison, LazyComparison, RankComparison, dh_budget, prepare_search, run_durr_hoyer
+from .minimum_finding import (
+    Comparison,
+    LazyComparison,
+    RankComparison,
+    dh_budget,
+    prepare_search,
+    run_durr_hoyer,
+)
 from .samplers import QuantumBackend, RankBackend
 
 __all__ = ["DHStatistics", "dh_statistics", "rank_model_statistics", "calls_summary"]
