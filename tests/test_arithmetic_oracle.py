@@ -244,3 +244,49 @@ def test_every_threshold_of_a_run_reuses_one_iterate():
     for t in itertools.islice(range(0, 33, 8), 3):
         be.probabilities(t, 1)
     assert be.aer_runs == 3 and be.iterates_simulated == 3
+
+
+@pytest.mark.parametrize("fmt", ["qasm2", "qasm3"])
+def test_exported_oracle_read_back_marks_every_basis_state_as_specified(tmp_path, fmt):
+    """The exported file holds X, CX, CCX and CZ only; read back, it maps |x>|0..0> to
+    (-1)^[used, valid, c(x) < t] |x>|0..0> on every index code; its layout names the registers."""
+    import json
+
+    from qtraj.quantum.qasm import export, load_qasm
+
+    problem = linear_problem((3, 4), (3, 5), 1, 5, 20)
+    rc = problem.reversible_cost()
+    path = tmp_path / "a.qasm"
+    y = 3.0
+    text, rec = export(problem, "oracle", y, oracle="arithmetic", fmt=fmt, path=path)
+    assert json.loads(path.with_suffix(".json").read_text()) == rec
+    qc = load_qasm(path.read_text(), fmt)
+    assert set(qc.count_ops()) <= {"x", "cx", "ccx", "cz"}
+    t = rc.threshold_int(y)
+    assert rec["threshold_integer"] == t
+    n = sum(rc.index_bits)
+    assert sorted(q for v in rec["variables"] for q in v["qubits"]) == list(range(n))
+    codes = np.arange(2**n)
+    inp = np.zeros((codes.size, qc.num_qubits), bool)
+    inp[:, :n] = bits_of(codes, n)
+    out, ph = run_basis(qc, inp)
+    assert np.array_equal(out, inp)
+    marked = []
+    for code in codes:
+        d = _digits(int(code), rc.index_bits)
+        e = rc.emulate(d) if d[0] < 3 else None
+        marked.append(e is not None and e < t)
+    assert np.array_equal(ph == -1, np.array(marked))
+    assert rec["marked"]["count"] == sum(marked) and 0 < sum(marked) < 12
+
+
+def test_cli_refuses_the_moon_and_misplaced_flags_in_one_line(capsys):
+    from qtraj.cli import main
+
+    assert main(["solve", "paper-moon", "--method", "durr-hoyer", "--oracle", "arithmetic"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "arithmetic" in err
+    assert main(["solve", "pwl-small", "--levels", "3", "--method", "durr-hoyer", "--aer-method", "matrix_product_state",
+                 "--backend", "ideal"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "aer_method" in err

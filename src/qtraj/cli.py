@@ -4,7 +4,7 @@
     qtraj solve PRESET --method exhaustive|random|hybrid|dp|durr-hoyer|quantum-random|quantum-hybrid|exact|branch-and-bound
                 [--levels L] [--nodes n] [--json] [method options: the flags come from qtraj.methods.METHODS]
     qtraj export PRESET --part oracle|diffusion|iterate|search --threshold Y|--input-threshold [--levels L]
-                [--strategy table|separable] [--max-value-bits M] --format qasm2|qasm3
+                [--oracle table|separable|arithmetic] [--max-value-bits M] --format qasm2|qasm3
                 [--dialect standard|braket] -o FILE.qasm
     qtraj export-reference [circuits]
     qtraj decode FILE.json COUNTS.json [--json] [--bit-order msb-first|lsb-first] [--q-y Q] [--top K]
@@ -328,14 +328,28 @@ def cmd_export(args: argparse.Namespace) -> int:
     if args.max_value_bits < 2:
         raise ValueError(f"--max-value-bits: must be >= 2, got {args.max_value_bits}")
 
-    _, rec = export(problem, args.part, args.threshold, strategy=args.strategy or "auto", fmt=args.format,
+    if args.oracle and args.strategy and args.oracle != args.strategy:
+        raise ValueError(f"--strategy {args.strategy} and --oracle {args.oracle}: --strategy is the older name of --oracle; "
+                         "give one")
+    oracle = args.oracle or args.strategy or "auto"
+    if oracle == "arithmetic" and args.resolution is not None:
+        raise ValueError("--resolution does not apply to --oracle arithmetic (the fixed-point width is the family's)")
+    _, rec = export(problem, args.part, args.threshold, strategy=oracle, fmt=args.format,
                     resolution=args.resolution, max_value_bits=args.max_value_bits, rotations=args.rotations,
                     path=out, dialect=args.dialect, input_threshold=args.input_threshold,
                     preset={"name": args.preset, "overrides": _overrides(args)})
     dialect = f" ({args.dialect})" if args.format == "qasm3" else ""
     print(f"wrote {path} and its layout {layout}: {rec['num_qubits']} qubits, {args.part}, {args.format}{dialect}")
     m = rec.get("marked")
-    if m is not None and m["count"] is not None and args.part != "diffusion":
+    if oracle == "arithmetic":
+        if m is not None and args.part != "diffusion":
+            print(f"marks {m['count']:,} of {m['states']:,} states: fixed-point cost c(x) < t = {rec['threshold_integer']} "
+                  f"(cost below {_fmt(m['quantized_threshold'])}); {m['cost_below_threshold']:,} states cost less than "
+                  f"{_fmt(args.threshold)}")
+        if args.part != "diffusion":
+            gates = ", ".join(f"{k} {v:,}" for k, v in sorted(rec["gates"].items()))
+            print(f"gates: {gates}")
+    elif m is not None and m["count"] is not None and args.part != "diffusion":
         q = rec["quantization"]
         line = (f"marks {m['count']:,} of {m['states']:,} states: q(x) < q_y = {rec['threshold_integer']}, "
                 f"quantized cost below {_fmt(m['quantized_threshold'])}")
@@ -539,7 +553,10 @@ def build_parser() -> argparse.ArgumentParser:
     pe.add_argument("--levels", type=_int_or_list)
     pe.add_argument("--nodes", type=_nodes)
     pe.add_argument("--degree", type=int)
-    pe.add_argument("--strategy", choices=["table", "separable", "auto"])
+    pe.add_argument("--oracle", choices=["table", "separable", "arithmetic", "auto"],
+                    help="threshold oracle: table, separable, arithmetic (the family's reversible cost circuit in X, CX, "
+                    "CCX and CZ; the threshold an X-loaded register) or auto (default)")
+    pe.add_argument("--strategy", choices=["table", "separable", "arithmetic", "auto"], help="the older name of --oracle")
     pe.add_argument("--resolution", type=float, help="cost units per integer step (default: automatic)")
     pe.add_argument("--max-value-bits", type=int, default=7, dest="max_value_bits",
                     help="value qubits the automatic resolution aims at (default 7)")

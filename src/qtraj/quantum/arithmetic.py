@@ -48,16 +48,28 @@ import numpy as np
 from qiskit.circuit import ClassicalRegister, Gate, QuantumCircuit, QuantumRegister
 from qiskit.synthesis import adder_ripple_c04
 
+from ..problems.base import Problem
 from ..reversible.cost import ReversibleCost
 from .grover import DiffusionGate, state_preparation
 from .layout import IndexLayout, ProductLayout
 
 __all__ = ["ArithmeticLayout", "ArithmeticOracleGate", "ArithmeticIterateGate", "arithmetic_oracle",
            "arithmetic_iterate", "arithmetic_search_circuit", "load_threshold", "check_reversible_cost",
-           "chain_order", "ARITHMETIC_BASIS"]
+           "chain_order", "ARITHMETIC_BASIS", "arithmetic_cost"]
 
 #: the gates an exported arithmetic oracle is written in (X, CX, CCX and the kickback's CZ)
 ARITHMETIC_BASIS = ("x", "cx", "ccx", "cz")
+
+
+def arithmetic_cost(problem: Problem, options: Any = None) -> ReversibleCost:
+    """``problem.reversible_cost(**options)``, checked; a problem without the capability
+    ``"arithmetic"`` is refused in one line with the family's reason (``ValueError``)."""
+    opts = dict(options or {})
+    if not problem.supports("arithmetic"):
+        problem.reversible_cost(**opts)  # the family's own reason (a ValueError)
+        raise ValueError(f"oracle 'arithmetic': {problem.name} ({type(problem).__name__}) declares no reversible cost "
+                         "(capability 'arithmetic')")
+    return check_reversible_cost(problem.reversible_cost(**opts))
 
 
 def check_reversible_cost(rc: Any) -> ReversibleCost:

@@ -321,24 +321,11 @@ def prepare_search(problem: Problem, layout: IndexLayout, backend: Any = "auto",
     return SearchSetup(be, comparison, quant, auto, be.iterate_resources())
 
 
-def arithmetic_cost(problem: Problem, options: Any = None) -> Any:
-    """``problem.reversible_cost(**options)``, checked; a problem without the capability
-    ``"arithmetic"`` is refused in one line with the family's reason (``ValueError``)."""
-    from .arithmetic import check_reversible_cost
-
-    opts = dict(options or {})
-    if not problem.supports("arithmetic"):
-        problem.reversible_cost(**opts)  # the family's own reason (a ValueError)
-        raise ValueError(f"oracle 'arithmetic': {problem.name} ({type(problem).__name__}) declares no reversible cost "
-                         "(capability 'arithmetic')")
-    return check_reversible_cost(problem.reversible_cost(**opts))
-
-
 def _prepare_arithmetic(problem: Problem, layout: IndexLayout, backend: Any, *, max_memory_bytes: int | None,
                         noise_model: Any, pass_manager: Any, device: str, aer_method: str | None,
                         resolution: float | None, options: Any) -> SearchSetup:
     """The sampler and the lazy comparison of the arithmetic oracle: no cost is tabulated."""
-    from .arithmetic import product_layout_of
+    from .arithmetic import arithmetic_cost, product_layout_of
     from .arithmetic_aer import ArithmeticAerBackend
 
     if not (isinstance(backend, str) and backend in ("aer", "auto")):

@@ -321,10 +321,144 @@ def _prepare(problem: Problem, part: str, threshold: float | None, strategy: str
     return cost, q_y, source
 
 
+#: the arithmetic oracle's export bases: X, CX, CCX and the kickback's CZ; the parts with the
+#: state preparation and the diffusion add the format's one-qubit basis
+ARITHMETIC_QASM_BASIS = {"oracle": ["x", "cx", "ccx", "cz"], "qasm2": ["x", "cx", "ccx", "cz", "u3"],
+                         "qasm3": ["x", "cx", "ccx", "cz", "rz", "sx"]}
+
+#: what the arithmetic oracle's threshold marks (layout ``marks``; tested on every basis state)
+ARITHMETIC_RULE = (
+    "The oracle marks exactly the index states d whose digits are used codes (d_k < levels_k), whose "
+    "reversible cost circuit sets valid = 1 and whose fixed-point cost c(d) (the integer in the cost register, "
+    "cost ~= cost_of_int(c)) is below the integer threshold t in the thr register: c(d) < t, t = "
+    "threshold_int(Y) of the family's ReversibleCost. The file loads t into thr with X gates before the "
+    "oracle and unloads it after, so every ancilla and thr start and end in |0>."
+)
+
+
+def _export_arithmetic(problem: Problem, part: str, threshold: float | None, fmt: str, dialect: str,
+                       rotations: int, input_threshold: bool, preset: Mapping[str, Any] | None,
+                       arithmetic_options: Mapping[str, Any] | None) -> tuple[str, dict[str, Any]]:
+    """The arithmetic oracle's parts as OpenQASM (see :func:`export`, ``oracle="arithmetic"``)."""
+    from .arithmetic import (
+        ArithmeticIterateGate,
+        ArithmeticOracleGate,
+        _registers,
+        arithmetic_cost,
+        arithmetic_oracle,
+        arithmetic_search_circuit,
+        check_threshold_int,
+        load_threshold,
+    )
+
+    if input_threshold:
+        raise ValueError("input_threshold: the arithmetic oracle's threshold is a register loaded by X gates; "
+                         "export one file per threshold")
+    if part != "diffusion" and threshold is None:
+        raise ValueError(f"part {part!r} needs a threshold")
+    rc = arithmetic_cost(problem, arithmetic_options)
+    layout = ProductLayout(problem.space)
+    gate = ArithmeticOracleGate(rc)
+    lay = gate.arith_layout
+    t = None if part == "diffusion" else check_threshold_int(lay, int(rc.threshold_int(float(threshold))))
+    if part == "oracle":
+        circ = arithmetic_oracle(rc, t, layout=layout)
+    elif part == "diffusion":
+        circ = diffusion(layout, state_preparation(layout))
+    elif part == "iterate":
+        circ = QuantumCircuit(*_registers(lay, layout), name="G")
+        assert t is not None
+        load_threshold(circ, lay, t)
+        circ.append(ArithmeticIterateGate(rc, layout, oracle=gate), circ.qubits)
+        load_threshold(circ, lay, t)
+    elif part == "search":
+        assert t is not None
+        circ = arithmetic_search_circuit(rc, layout, t, rotations, ArithmeticIterateGate(rc, layout, oracle=gate))
+    else:
+        raise ValueError(f"part: expected one of {', '.join(PARTS)}, got {part!r}")
+    _check_dialect(fmt, dialect)
+    basis = ARITHMETIC_QASM_BASIS["oracle" if part == "oracle" else fmt]
+    tc = transpile(circ, basis_gates=basis, optimization_level=1, seed_transpiler=0)
+    if fmt == "qasm2":
+        text = qasm2.dumps(tc)
+    elif dialect == "standard":
+        text = qasm3.dumps(tc)
+    else:
+        raise ValueError("dialect 'braket': the arithmetic oracle is exported in the standard dialect only (ccx, cz)")
+    text += "" if text.endswith("\n") else "\n"
+    rec = _arithmetic_record(problem, rc, lay, layout, tc, part, threshold, t, fmt, rotations, preset,
+                             arithmetic_options)
+    return text, rec
+
+
+def _arithmetic_record(problem: Problem, rc: Any, lay: Any, layout: ProductLayout, circuit: QuantumCircuit, part: str,
+                       threshold: float | None, t: int | None, fmt: str, rotations: int,
+                       preset: Mapping[str, Any] | None, arithmetic_options: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The JSON layout of an exported arithmetic part (the keys of :func:`layout_record`, where they apply)."""
+    space = problem.space
+    variables = []
+    for k, (reg, vals) in enumerate(zip(layout.registers, space.values, strict=True)):
+        qubits = list(lay.index_register(k))
+        codes = [float(vals[c]) if c < reg.levels else None for c in range(2**reg.size)] if reg.size else [float(vals[0])]
+        variables.append({"name": space.names[k], "register": reg.name, "qubits": qubits, "values": codes,
+                          "stride": int(space.strides[k])})
+    marked = None
+    if t is not None and space.size <= _COUNT_STATES:
+        states = np.arange(space.size, dtype=np.int64)
+        digits = space.digits(states)
+        fixed = [rc.emulate([int(d) for d in row]) for row in digits]
+        count = sum(1 for c in fixed if c is not None and c < t)
+        below = None
+        if threshold is not None:
+            c = np.asarray(problem.cost(states), dtype=float)
+            below = int(np.sum(np.isfinite(c) & (c < threshold)))
+        marked = {"rule": "valid and used and c(d) < threshold_integer", "states": int(space.size), "count": int(count),
+                  "cost_below_threshold": below, "quantized_threshold": float(rc.cost_of_int(t)),
+                  "cost_threshold": None,
+                  "note": "counted for this report from the family's exact emulation; the circuit builds no table"}
+    n_index = lay.num_index_qubits
+    rec: dict[str, Any] = {
+        LAYOUT_MARKER: LAYOUT_VERSION,
+        "problem": problem.name, "part": part, "format": fmt, "oracle": "arithmetic",
+        "num_qubits": circuit.num_qubits, "num_states": int(space.size),
+        "qubit_order": "qubit i of the file is index i below (registers in the order the file declares them); "
+                       "within a register, least significant first",
+        "variables": variables,
+        "threshold_register": {"qubits": list(lay.threshold), "bits": len(lay.threshold),
+                               "encoding": "unsigned, least significant first; loaded with X gates before the oracle "
+                                           "and unloaded after it (0 outside)"},
+        "cost_register": {"qubits": list(lay.cost), "word_bits": lay.word_bits, "fraction_bits": int(rc.fraction_bits)},
+        "valid_qubit": lay.valid,
+        "ancillas": list(lay.ancillas()),
+        "value_register": {"qubits": [], "sign_qubit": None, "encoding": "none: the arithmetic oracle compares registers"},
+        "threshold": threshold, "threshold_integer": t,
+        "quantization": None,
+        "reversible_cost": dict(rc.info()),
+        "gates": {str(k): int(v) for k, v in circuit.count_ops().items()},
+        "marks": ARITHMETIC_RULE,
+        "marked": marked,
+        "counts": {
+            "keys": (f"one bit per index qubit 0..{n_index - 1} (meas[i] holds index qubit i)" if part == "search" else
+                     f"one bit per measured qubit: index qubits 0..{n_index - 1} first"),
+            "bit_order": "msb-first",
+            "meaning": "msb-first: a key is written bit n-1 ... bit 0 left to right (Qiskit's order; spaces ignored); "
+                       "lsb-first: bit 0 first (Braket's measurement_counts). Integer keys: bit i = (key >> i) & 1",
+        },
+        "source": {"preset": None if preset is None else preset.get("name"),
+                   "overrides": {} if preset is None else dict(preset.get("overrides") or {}),
+                   "oracle": "arithmetic", "arithmetic_options": dict(arithmetic_options or {})},
+    }
+    if part == "search":
+        rec["rotations"] = rotations
+        rec["measured"] = {"register": "meas", "bits": "meas[i] holds index qubit i"}
+    return rec
+
+
 def export(problem: Problem, part: str, threshold: float | None = None, *, strategy: str = "auto",
            fmt: str = "qasm3", resolution: float | None = None, max_value_bits: int = 7,
            rotations: int = 1, path: str | Path | None = None, dialect: str = "standard",
-           input_threshold: bool = False, preset: Mapping[str, Any] | None = None) -> tuple[str, dict[str, Any]]:
+           input_threshold: bool = False, preset: Mapping[str, Any] | None = None,
+           oracle: str | None = None, arithmetic_options: Mapping[str, Any] | None = None) -> tuple[str, dict[str, Any]]:
     """Export ``part`` of ``problem``'s search as OpenQASM; write ``path`` and ``path.json`` if given
     (as a pair, atomically; see :func:`check_export_path` for the paths refused).
 
@@ -343,7 +477,26 @@ def export(problem: Problem, part: str, threshold: float | None = None, *, strat
     ``input_threshold``: no ``threshold``; the file declares ``input float[64] q_y`` (OpenQASM 3).
     ``preset``: ``{"name": ..., "overrides": {...}}`` when ``problem`` is a preset, recorded in
     the layout so that ``qtraj decode`` can put costs beside decoded states.
+
+    ``oracle``: ``table``, ``separable``, ``auto`` (``strategy`` is its older name) or
+    ``arithmetic``: the family's reversible cost circuit (:mod:`qtraj.quantum.arithmetic`),
+    written in X, CX, CCX and CZ (the oracle part; the other parts add the format's one-qubit
+    basis), the threshold ``Y`` turned into the integer ``t = threshold_int(Y)`` loaded into the
+    ``thr`` register by X gates (:data:`ARITHMETIC_RULE`); no cost is tabulated to build it.
+    ``arithmetic_options``: keywords for the family's ``reversible_cost``.
     """
+    if oracle is not None:
+        if strategy not in ("auto", oracle):
+            raise ValueError(f"strategy={strategy!r} and oracle={oracle!r}: strategy is the older name of oracle; give one")
+        strategy = oracle
+    if strategy == "arithmetic":
+        if path is not None:
+            check_export_path(path)  # before any computing
+        text, rec = _export_arithmetic(problem, part, threshold, fmt, dialect, rotations, input_threshold, preset,
+                                       arithmetic_options)
+        if path is not None:
+            _write(path, text, rec)
+        return text, rec
     if input_threshold and fmt != "qasm3":
         raise ValueError("input_threshold: OpenQASM 2 has no inputs; use format qasm3")
     _check_dialect(fmt, dialect)
