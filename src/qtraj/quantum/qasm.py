@@ -360,7 +360,10 @@ def _export_arithmetic(problem: Problem, part: str, threshold: float | None, fmt
     layout = ProductLayout(problem.space)
     gate = ArithmeticOracleGate(rc)
     lay = gate.arith_layout
-    t = None if part == "diffusion" else check_threshold_int(lay, int(rc.threshold_int(float(threshold))))
+    t = None
+    if part != "diffusion":
+        assert threshold is not None  # checked above
+        t = check_threshold_int(lay, int(rc.threshold_int(float(threshold))))
     if part == "oracle":
         circ = arithmetic_oracle(rc, t, layout=layout)
     elif part == "diffusion":
