@@ -55,7 +55,7 @@ from .layout import IndexLayout, ProductLayout
 
 __all__ = ["ArithmeticLayout", "ArithmeticOracleGate", "ArithmeticIterateGate", "arithmetic_oracle",
            "arithmetic_iterate", "arithmetic_search_circuit", "load_threshold", "check_reversible_cost",
-           "chain_order", "ARITHMETIC_BASIS", "arithmetic_cost"]
+           "chain_order", "ARITHMETIC_BASIS", "arithmetic_cost", "oracle_parts"]
 
 #: the gates an exported arithmetic oracle is written in (X, CX, CCX and the kickback's CZ)
 ARITHMETIC_BASIS = ("x", "cx", "ccx", "cz")
@@ -205,25 +205,38 @@ def _phase_and(qc: QuantumCircuit, controls: Sequence[Any], ladder: Sequence[Any
         qc.ccx(a, c, anc)
 
 
-def _oracle_definition(rc: ReversibleCost, U: QuantumCircuit, lay: ArithmeticLayout) -> QuantumCircuit:
-    qc = QuantumCircuit(lay.num_qubits, name="arithmetic_oracle")
-    q = qc.qubits
-    compute_qubits = q[:lay.num_compute_qubits]
-    u = U.to_gate(label="U")
-    _used_flags(qc, lay)
-    qc.append(u, compute_qubits)
+def oracle_parts(lay: ArithmeticLayout) -> tuple[QuantumCircuit, QuantumCircuit, QuantumCircuit]:
+    """``(before, middle, after)`` on the gate's qubits: the oracle is ``before, U, middle, U^dagger, after``
+    (the used-code flags; the comparison, the kickback and the comparison undone; the flags undone)."""
+    before = QuantumCircuit(lay.num_qubits, name="flags")
+    _used_flags(before, lay)
+    middle = QuantumCircuit(lay.num_qubits, name="compare")
+    q = middle.qubits
     cost = [q[i] for i in lay.cost]
     thr = [q[i] for i in lay.threshold]
     carry, helper = q[lay.carry], q[lay.helper]
-    _carry_compare(qc, cost, thr[:-1], carry, helper)
-    qc.cx(thr[-1], carry)  # t = 2^w: below for every cost
-    _phase_and(qc, [q[lay.valid], *(q[f] for f in lay.flags), carry], [q[i] for i in lay.ladder])
-    qc.cx(thr[-1], carry)
-    _carry_compare_inverse(qc, cost, thr[:-1], carry, helper)
+    _carry_compare(middle, cost, thr[:-1], carry, helper)
+    middle.cx(thr[-1], carry)  # t = 2^w: below for every cost
+    _phase_and(middle, [q[lay.valid], *(q[f] for f in lay.flags), carry], [q[i] for i in lay.ladder])
+    middle.cx(thr[-1], carry)
+    _carry_compare_inverse(middle, cost, thr[:-1], carry, helper)
+    after = QuantumCircuit(lay.num_qubits, name="flags†")
+    _used_flags(after, lay, inverse=True)
+    return before, middle, after
+
+
+def _oracle_definition(rc: ReversibleCost, U: QuantumCircuit, lay: ArithmeticLayout) -> QuantumCircuit:
+    qc = QuantumCircuit(lay.num_qubits, name="arithmetic_oracle")
+    compute_qubits = qc.qubits[:lay.num_compute_qubits]
+    before, middle, after = oracle_parts(lay)
+    u = U.to_gate(label="U")
+    qc.compose(before, inplace=True)
+    qc.append(u, compute_qubits)
+    qc.compose(middle, inplace=True)
     u_dg = u.inverse()
     u_dg.label = "U†"
     qc.append(u_dg, compute_qubits)
-    _used_flags(qc, lay, inverse=True)
+    qc.compose(after, inplace=True)
     return qc
 
 
@@ -359,29 +372,55 @@ def arithmetic_search_circuit(rc: ReversibleCost, layout: IndexLayout, threshold
     return qc
 
 
-def chain_order(circuit: QuantumCircuit) -> list[int]:
+def chain_order(circuit: QuantumCircuit, kind: str = "spectral") -> list[int]:
     """A linear order of ``circuit``'s qubits for matrix product state simulation.
 
     Aer's MPS method keeps the qubits on a chain in circuit order and swaps a gate's qubits
     together before applying it, so the cost of a gate grows with the distance of its
-    qubits. This places each qubit at the mean time of the gates that touch it (its
-    "centre of use"), a one-pass spectral-like heuristic that puts a register beside the
-    registers it interacts with and keeps registers used together contiguous. Returns
-    ``order`` with ``order[i]`` the circuit qubit placed at chain position ``i``.
+    qubits. ``kind="spectral"``: the Fiedler vector of the interaction graph (qubits joined
+    by the number of multi-qubit gates between them) orders the qubits, a standard
+    relaxation of the minimum linear arrangement that keeps registers which interact often
+    side by side; ``"centre"``: each qubit at the mean position of the gates touching it.
+    Returns ``order`` with ``order[i]`` the circuit qubit placed at chain position ``i``.
     """
     n = circuit.num_qubits
-    tsum = np.zeros(n)
-    cnt = np.zeros(n)
     pos = {q: i for i, q in enumerate(circuit.qubits)}
-    for t, ci in enumerate(circuit.data):
+    if kind == "centre":
+        tsum = np.zeros(n)
+        cnt = np.zeros(n)
+        for t, ci in enumerate(circuit.data):
+            qs = [pos[q] for q in ci.qubits]
+            if len(qs) < 2:
+                continue
+            for i in qs:
+                tsum[i] += t
+                cnt[i] += 1
+        centre = np.where(cnt > 0, tsum / np.maximum(cnt, 1), np.arange(n) * (len(circuit.data) / max(n, 1)))
+        return [int(i) for i in np.argsort(centre, kind="stable")]
+    if kind != "spectral":
+        raise ValueError(f"kind: expected 'spectral' or 'centre', got {kind!r}")
+    W = np.zeros((n, n))
+    for ci in circuit.data:
         qs = [pos[q] for q in ci.qubits]
-        if len(qs) < 2:
-            continue
-        for i in qs:
-            tsum[i] += t
-            cnt[i] += 1
-    centre = np.where(cnt > 0, tsum / np.maximum(cnt, 1), np.arange(n) * (len(circuit.data) / max(n, 1)))
-    return [int(i) for i in np.argsort(centre, kind="stable")]
+        for a in range(len(qs)):
+            for b in range(a + 1, len(qs)):
+                W[qs[a], qs[b]] += 1.0
+                W[qs[b], qs[a]] += 1.0
+    used = W.sum(axis=1) > 0
+    order: list[int] = []
+    idx = np.flatnonzero(used)
+    if idx.size > 2:
+        Wu = W[np.ix_(idx, idx)]
+        L = np.diag(Wu.sum(axis=1)) - Wu
+        vals, vecs = np.linalg.eigh(L)
+        fiedler = vecs[:, 1] if vals.size > 1 else np.zeros(idx.size)
+        if fiedler[0] > 0:  # deterministic orientation: the first qubit towards the left
+            fiedler = -fiedler
+        order = [int(idx[i]) for i in np.argsort(fiedler, kind="stable")]
+    else:
+        order = [int(i) for i in idx]
+    order += [int(i) for i in np.flatnonzero(~used)]
+    return order
 
 
 def product_layout_of(rc: ReversibleCost, layout: IndexLayout) -> ProductLayout:

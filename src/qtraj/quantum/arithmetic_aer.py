@@ -67,7 +67,7 @@ MPS_DEFAULT_OPTIONS: dict[str, Any] = {
     "mps_log_data": False,
 }
 
-_ORDERS = ("chain", "natural")
+_ORDERS = ("spectral", "centre", "natural")
 
 
 class ArithmeticAerBackend(QuantumBackend):
@@ -84,7 +84,7 @@ class ArithmeticAerBackend(QuantumBackend):
     name = "aer"
 
     def __init__(self, rc: ReversibleCost, layout: IndexLayout, method: str | None = None, *,
-                 max_memory_bytes: int | None = None, order: str = "chain", max_parallel_threads: int = 0,
+                 max_memory_bytes: int | None = None, order: str = "spectral", max_parallel_threads: int = 0,
                  mps_options: dict[str, Any] | None = None, device: str = "CPU", cache_bytes: int = 2**28):
         super().__init__()
         if method is not None and method not in AER_METHODS:
@@ -124,11 +124,8 @@ class ArithmeticAerBackend(QuantumBackend):
         self.sim = AerSimulator(method=method, max_parallel_threads=max_parallel_threads, device=self.device, **opts)
         self.mps_options = {k: v for k, v in opts.items()}
         # the iterate once, unrolled to Aer's gates; then laid out on the simulator's chain
-        logical = QuantumCircuit(nq)
-        logical.append(self.gate, logical.qubits)
-        flat = transpile(logical, basis_gates=["x", "cx", "ccx", "cz", "h", "z", "ry", "rz", "sx", "u", "p"],
-                         optimization_level=1, seed_transpiler=0)
-        self.order = chain_order(flat) if order == "chain" else list(range(nq))
+        flat = _flat_iterate(self.gate)
+        self.order = chain_order(flat, order) if order != "natural" else list(range(nq))
         self._pos = [0] * nq  # logical qubit -> simulator qubit
         for chain_pos, q in enumerate(self.order):
             self._pos[q] = chain_pos
@@ -235,6 +232,48 @@ class ArithmeticAerBackend(QuantumBackend):
             out["bond_dimension_note"] = "largest bond of the saved states (after whole iterates); at most N"
             out["mps_options"] = {k: v for k, v in self.mps_options.items() if v is not None}
         return out
+
+
+_AER_BASIS = ["x", "cx", "ccx", "cz", "h", "z", "ry", "rz", "sx", "u", "p"]
+
+
+def _flat_iterate(gate: ArithmeticIterateGate) -> QuantumCircuit:
+    """The iterate as one flat circuit of Aer gates: the same gates as ``gate``'s definition,
+    ``U`` and ``U^dagger`` flattened to X, CX, CCX by :func:`qtraj.reversible.permutation.compile_permutation`
+    (each library gate expanded once; a transpile of a million-gate ``U`` takes minutes), the
+    flags, the comparison and the diffusion transpiled (small)."""
+    from qiskit.circuit import CircuitInstruction
+    from qiskit.circuit.library import CCXGate, CXGate, XGate
+
+    from ..reversible.permutation import compile_permutation
+    from .arithmetic import oracle_parts
+    from .grover import DiffusionGate
+
+    lay = gate.oracle.arith_layout
+    nq = lay.num_qubits
+    prog = compile_permutation(gate.oracle.compute_circuit)
+    before, middle, after = oracle_parts(lay)
+    diff = QuantumCircuit(nq)
+    diff.append(DiffusionGate(gate.layout), diff.qubits[:lay.num_index_qubits])
+    small = [transpile(c, basis_gates=_AER_BASIS, optimization_level=1, seed_transpiler=0)
+             for c in (before, middle, after, diff)]
+    qc = QuantumCircuit(nq)
+    q = qc.qubits
+    gates = (XGate(), CXGate(), CCXGate())
+
+    def permutation(ops: Any) -> None:
+        for ctrls, vals, t in ops:
+            if len(ctrls) > 2 or not all(vals):
+                raise ValueError("reversible cost: open or 3+ controls are not expanded here")  # pragma: no cover
+            qc._append(CircuitInstruction(gates[len(ctrls)], tuple(q[c] for c in ctrls) + (q[t],)))
+
+    qc.compose(small[0], inplace=True)
+    permutation(prog.ops)
+    qc.compose(small[1], inplace=True)
+    permutation(reversed(prog.ops))  # every op is its own inverse
+    qc.compose(small[2], inplace=True)
+    qc.compose(small[3], inplace=True)
+    return qc
 
 
 class _States:
