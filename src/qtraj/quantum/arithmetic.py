@@ -55,7 +55,7 @@ from .layout import IndexLayout, ProductLayout
 
 __all__ = ["ArithmeticLayout", "ArithmeticOracleGate", "ArithmeticIterateGate", "arithmetic_oracle",
            "arithmetic_iterate", "arithmetic_search_circuit", "load_threshold", "check_reversible_cost",
-           "chain_order", "ARITHMETIC_BASIS", "arithmetic_cost", "oracle_parts"]
+           "chain_order", "ARITHMETIC_BASIS", "arithmetic_cost", "oracle_parts", "flat_oracle"]
 
 #: the gates an exported arithmetic oracle is written in (X, CX, CCX and the kickback's CZ)
 ARITHMETIC_BASIS = ("x", "cx", "ccx", "cz")
@@ -369,6 +369,54 @@ def arithmetic_search_circuit(rc: ReversibleCost, layout: IndexLayout, threshold
     for _ in range(rotations):
         qc.append(gate, qc.qubits)
     qc.measure(qc.qubits[:n], meas)
+    return qc
+
+
+def flat_oracle(oracle: ArithmeticOracleGate, basis: Sequence[str], *, diffusion_layout: IndexLayout | None = None,
+                threshold: int | None = None, registers: Sequence[QuantumRegister] | None = None) -> QuantumCircuit:
+    """The oracle's gates as one flat circuit: the same gates as its definition, ``U`` and
+    ``U^dagger`` flattened to X, CX, CCX by :func:`qtraj.reversible.permutation.compile_permutation`
+    (each library gate expanded once: transpiling a million-gate ``U`` takes minutes), the flags,
+    the comparison and the kickback transpiled to ``basis`` (small). ``diffusion_layout``: append
+    the diffusion (the Grover iterate); ``threshold``: load and unload ``t`` around it;
+    ``registers``: the circuit's registers (default one anonymous register)."""
+    from qiskit import transpile
+    from qiskit.circuit import CircuitInstruction
+    from qiskit.circuit.library import CCXGate, CXGate, XGate
+
+    from ..reversible.permutation import compile_permutation
+
+    lay = oracle.arith_layout
+    nq = lay.num_qubits
+    prog = compile_permutation(oracle.compute_circuit)
+    before, middle, after = oracle_parts(lay)
+    parts = [before, middle, after]
+    if diffusion_layout is not None:
+        diff = QuantumCircuit(nq)
+        diff.append(DiffusionGate(diffusion_layout), diff.qubits[:lay.num_index_qubits])
+        parts.append(diff)
+    small = [transpile(c, basis_gates=list(basis), optimization_level=1, seed_transpiler=0) for c in parts]
+    qc = QuantumCircuit(*registers) if registers is not None else QuantumCircuit(nq)
+    q = qc.qubits
+    gates = (XGate(), CXGate(), CCXGate())
+
+    def permutation(ops: Any) -> None:
+        for ctrls, vals, t in ops:
+            if len(ctrls) > 2 or not all(vals):
+                raise ValueError("reversible cost: a multi-controlled X with 3+ or open controls; expected X, CX, CCX")
+            qc._append(CircuitInstruction(gates[len(ctrls)], tuple(q[c] for c in ctrls) + (q[t],)))
+
+    if threshold is not None:
+        load_threshold(qc, lay, threshold)
+    qc.compose(small[0], q, inplace=True)
+    permutation(prog.ops)
+    qc.compose(small[1], q, inplace=True)
+    permutation(reversed(prog.ops))  # every op is its own inverse
+    qc.compose(small[2], q, inplace=True)
+    if diffusion_layout is not None:
+        qc.compose(small[3], q, inplace=True)
+    if threshold is not None:
+        load_threshold(qc, lay, threshold)
     return qc
 
 

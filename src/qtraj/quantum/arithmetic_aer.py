@@ -234,46 +234,14 @@ class ArithmeticAerBackend(QuantumBackend):
         return out
 
 
-_AER_BASIS = ["x", "cx", "ccx", "cz", "h", "z", "ry", "rz", "sx", "u", "p"]
+_AER_BASIS = ("x", "cx", "ccx", "cz", "h", "z", "ry", "rz", "sx", "u", "p")
 
 
 def _flat_iterate(gate: ArithmeticIterateGate) -> QuantumCircuit:
-    """The iterate as one flat circuit of Aer gates: the same gates as ``gate``'s definition,
-    ``U`` and ``U^dagger`` flattened to X, CX, CCX by :func:`qtraj.reversible.permutation.compile_permutation`
-    (each library gate expanded once; a transpile of a million-gate ``U`` takes minutes), the
-    flags, the comparison and the diffusion transpiled (small)."""
-    from qiskit.circuit import CircuitInstruction
-    from qiskit.circuit.library import CCXGate, CXGate, XGate
+    """The iterate flattened to Aer's gates (:func:`~qtraj.quantum.arithmetic.flat_oracle` with the diffusion)."""
+    from .arithmetic import flat_oracle
 
-    from ..reversible.permutation import compile_permutation
-    from .arithmetic import oracle_parts
-    from .grover import DiffusionGate
-
-    lay = gate.oracle.arith_layout
-    nq = lay.num_qubits
-    prog = compile_permutation(gate.oracle.compute_circuit)
-    before, middle, after = oracle_parts(lay)
-    diff = QuantumCircuit(nq)
-    diff.append(DiffusionGate(gate.layout), diff.qubits[:lay.num_index_qubits])
-    small = [transpile(c, basis_gates=_AER_BASIS, optimization_level=1, seed_transpiler=0)
-             for c in (before, middle, after, diff)]
-    qc = QuantumCircuit(nq)
-    q = qc.qubits
-    gates = (XGate(), CXGate(), CCXGate())
-
-    def permutation(ops: Any) -> None:
-        for ctrls, vals, t in ops:
-            if len(ctrls) > 2 or not all(vals):
-                raise ValueError("reversible cost: open or 3+ controls are not expanded here")  # pragma: no cover
-            qc._append(CircuitInstruction(gates[len(ctrls)], tuple(q[c] for c in ctrls) + (q[t],)))
-
-    qc.compose(small[0], inplace=True)
-    permutation(prog.ops)
-    qc.compose(small[1], inplace=True)
-    permutation(reversed(prog.ops))  # every op is its own inverse
-    qc.compose(small[2], inplace=True)
-    qc.compose(small[3], inplace=True)
-    return qc
+    return flat_oracle(gate.oracle, _AER_BASIS, diffusion_layout=gate.layout)
 
 
 class _States:

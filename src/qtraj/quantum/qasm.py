@@ -345,9 +345,9 @@ def _export_arithmetic(problem: Problem, part: str, threshold: float | None, fmt
         ArithmeticOracleGate,
         _registers,
         arithmetic_cost,
-        arithmetic_oracle,
         arithmetic_search_circuit,
         check_threshold_int,
+        flat_oracle,
         load_threshold,
     )
 
@@ -364,8 +364,9 @@ def _export_arithmetic(problem: Problem, part: str, threshold: float | None, fmt
     if part != "diffusion":
         assert threshold is not None  # checked above
         t = check_threshold_int(lay, int(rc.threshold_int(float(threshold))))
-    if part == "oracle":
-        circ = arithmetic_oracle(rc, t, layout=layout)
+    _check_dialect(fmt, dialect)
+    if part == "oracle":  # flattened (U may hold a million gates: no transpile of it)
+        circ = flat_oracle(gate, ARITHMETIC_QASM_BASIS["oracle"], threshold=t, registers=_registers(lay, layout))
     elif part == "diffusion":
         circ = diffusion(layout, state_preparation(layout))
     elif part == "iterate":
@@ -379,9 +380,8 @@ def _export_arithmetic(problem: Problem, part: str, threshold: float | None, fmt
         circ = arithmetic_search_circuit(rc, layout, t, rotations, ArithmeticIterateGate(rc, layout, oracle=gate))
     else:
         raise ValueError(f"part: expected one of {', '.join(PARTS)}, got {part!r}")
-    _check_dialect(fmt, dialect)
     basis = ARITHMETIC_QASM_BASIS["oracle" if part == "oracle" else fmt]
-    tc = transpile(circ, basis_gates=basis, optimization_level=1, seed_transpiler=0)
+    tc = circ if part == "oracle" else transpile(circ, basis_gates=basis, optimization_level=1, seed_transpiler=0)
     if fmt == "qasm2":
         text = qasm2.dumps(tc)
     elif dialect == "standard":
