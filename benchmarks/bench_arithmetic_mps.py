@@ -2,7 +2,8 @@
 
 For each instance: qubits, gates of the iterate, seconds per iterate (three iterates from
 ``A|0>`` at one threshold, after one warm-up iterate) and the largest bond dimension of the
-saved states, for each qubit order of the MPS chain; then the table oracle's iterate on a
+saved states between iterates ("bond") and once U has computed the cost inside the first
+iterate ("bond in"), for each qubit order of the MPS chain; then the table oracle's iterate on a
 statevector (qtraj's AerBackend, its default diagonal form) for the same instance.
 
 Instances: paper-A (``--preset paper-A``, when the family declares the capability
@@ -65,7 +66,7 @@ def main() -> None:
     from qtraj.quantum.layout import ProductLayout
     from qtraj.quantum.samplers import AerBackend
 
-    print(f"{'instance':<22} {'N':>6} {'order':<9} {'qubits':>6} {'gates':>7} {'build s':>8} {'s/iterate':>10} {'bond':>5}")
+    print(f"{'instance':<22} {'N':>6} {'order':<9} {'qubits':>6} {'gates':>7} {'build s':>8} {'s/iterate':>10} {'bond':>5} {'bond in':>7}")
     for L in (int(x) for x in args.levels.split(",")):
         problem = _problem(args.preset, L, args.nodes)
         if args.preset != "linear" and not problem.supports("arithmetic"):
@@ -84,7 +85,7 @@ def main() -> None:
             be.probabilities(t, 1 + args.iterates)
             per = (be.simulate_time_s - s0) / (be.iterates_simulated - i0)
             print(f"{name:<22} {problem.space.size:>6} {order:<9} {be.num_qubits:>6} {be.iterate_gates:>7} "
-                  f"{build:>8.2f} {per:>10.3f} {be.max_bond_dimension:>5}", flush=True)
+                  f"{build:>8.2f} {per:>10.3f} {be.max_bond_dimension:>5} {be.max_bond_after_compute:>7}", flush=True)
         if not args.no_table:
             t0 = time.perf_counter()
             cost = problem_cost(problem, lay, "table")

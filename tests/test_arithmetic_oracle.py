@@ -142,7 +142,7 @@ def test_search_distribution_is_grovers_rotation(method):
         assert pm.sum() == pytest.approx(math.sin((2 * r + 1) * theta) ** 2, abs=1e-9)
         assert np.allclose(pm, pm.mean(), atol=1e-9)
     if method == "matrix_product_state":
-        assert 1 <= be.max_bond_dimension <= space.size
+        assert 1 <= be.max_bond_dimension <= be.max_bond_after_compute <= space.size
 
 
 def test_search_circuit_exports_the_same_gates():

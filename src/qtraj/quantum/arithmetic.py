@@ -410,6 +410,7 @@ def flat_oracle(oracle: ArithmeticOracleGate, basis: Sequence[str], *, diffusion
         load_threshold(qc, lay, threshold)
     qc.compose(small[0], q, inplace=True)
     permutation(prog.ops)
+    after_compute = len(qc.data)  # the widest point: the cost computed, before the comparison
     qc.compose(small[1], q, inplace=True)
     permutation(reversed(prog.ops))  # every op is its own inverse
     qc.compose(small[2], q, inplace=True)
@@ -417,6 +418,7 @@ def flat_oracle(oracle: ArithmeticOracleGate, basis: Sequence[str], *, diffusion
         qc.compose(small[3], q, inplace=True)
     if threshold is not None:
         load_threshold(qc, lay, threshold)
+    qc.metadata = {"after_compute": after_compute}
     return qc
 
 

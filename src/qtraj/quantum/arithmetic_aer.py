@@ -131,6 +131,8 @@ class ArithmeticAerBackend(QuantumBackend):
             self._pos[q] = chain_pos
         self._iterate = QuantumCircuit(nq)
         self._iterate.compose(flat, [self._pos[i] for i in range(nq)], inplace=True)
+        self._after_compute = int(flat.metadata["after_compute"])
+        self.max_bond_after_compute: int | None = None  # measured on the first iterate simulated
         self._start = QuantumCircuit(nq)
         n = self.lay.num_index_qubits
         prep = transpile(state_preparation(self.layout), basis_gates=["x", "cx", "h", "ry", "rz", "u", "p", "sx"],
@@ -181,8 +183,16 @@ class ArithmeticAerBackend(QuantumBackend):
             else:
                 qc.set_statevector(st.state)
             first = len(st.probs)
+        probe = mps and self.max_bond_after_compute is None
         for k in range(first, rotations + 1):
-            qc.compose(self._iterate, inplace=True)
+            if probe and k == first:  # the bond dimension where the cost is computed (the widest point)
+                for ci in self._iterate.data[:self._after_compute]:
+                    qc._append(ci)
+                qc.save_matrix_product_state(label="after_compute")
+                for ci in self._iterate.data[self._after_compute:]:
+                    qc._append(ci)
+            else:
+                qc.compose(self._iterate, inplace=True)
             qc.save_probabilities(self._index_sim, label=f"p{k}")
         if mps:
             qc.save_matrix_product_state(label="state")
@@ -195,6 +205,8 @@ class ArithmeticAerBackend(QuantumBackend):
             p = np.asarray(data[f"p{k}"], dtype=float)
             st.probs.append(p / p.sum())
         state = data["state"]
+        if mps and "after_compute" in data:
+            self.max_bond_after_compute = max((len(v) for v in data["after_compute"][1]), default=1)
         if mps:
             self.max_bond_dimension = max(self.max_bond_dimension, max((len(v) for v in state[1]), default=1))
             st.state = state
@@ -229,7 +241,10 @@ class ArithmeticAerBackend(QuantumBackend):
         }
         if self.method == "matrix_product_state":
             out["max_bond_dimension"] = self.max_bond_dimension
-            out["bond_dimension_note"] = "largest bond of the saved states (after whole iterates); at most N"
+            out["max_bond_dimension_after_compute"] = self.max_bond_after_compute
+            out["bond_dimension_note"] = ("max_bond_dimension: the largest bond of the states saved after whole "
+                                          "iterates; after_compute: inside the first iterate, once U has computed the "
+                                          "cost (at most N either way)")
             out["mps_options"] = {k: v for k, v in self.mps_options.items() if v is not None}
         return out
 
