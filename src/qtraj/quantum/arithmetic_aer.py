@@ -65,6 +65,7 @@ MPS_DEFAULT_OPTIONS: dict[str, Any] = {
     "matrix_product_state_truncation_threshold": 1e-16,
     "mps_sample_measure_algorithm": "mps_apply_measure",
     "mps_log_data": False,
+    "mps_omp_threads": 1,
 }
 
 _ORDERS = ("spectral", "centre", "natural")
