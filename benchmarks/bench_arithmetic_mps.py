@@ -1,7 +1,8 @@
 """Seconds per Grover iterate of the arithmetic oracle on Aer MPS, against N, beside the table oracle.
 
-For each instance: qubits, gates of the iterate, seconds per iterate (three iterates from
-``A|0>`` at one threshold, after one warm-up iterate) and the largest bond dimension of the
+For each instance: qubits, gates of the iterate, seconds per iterate (wall and CPU seconds of
+this process, Aer's threads included: on a shared machine the CPU figure is the honest one;
+``--iterates`` iterates from ``A|0>`` at one threshold, after one warm-up iterate) and the largest bond dimension of the
 saved states between iterates ("bond") and once U has computed the cost inside the first
 iterate ("bond in"), for each qubit order of the MPS chain; then the table oracle's iterate on a
 statevector (qtraj's AerBackend, its default diagonal form) for the same instance.
@@ -66,7 +67,7 @@ def main() -> None:
     from qtraj.quantum.layout import ProductLayout
     from qtraj.quantum.samplers import AerBackend
 
-    print(f"{'instance':<22} {'N':>6} {'order':<9} {'qubits':>6} {'gates':>7} {'build s':>8} {'s/iterate':>10} {'bond':>5} {'bond in':>7}")
+    print(f"{'instance':<22} {'N':>6} {'order':<9} {'qubits':>6} {'gates':>7} {'build s':>8} {'s/iterate':>10} {'cpu s/it':>9} {'bond':>5} {'bond in':>7}")
     for L in (int(x) for x in args.levels.split(",")):
         problem = _problem(args.preset, L, args.nodes)
         if args.preset != "linear" and not problem.supports("arithmetic"):
@@ -81,11 +82,12 @@ def main() -> None:
             be = ArithmeticAerBackend(rc, lay, "matrix_product_state", order=order, max_parallel_threads=args.threads)
             build = time.perf_counter() - t0
             be.probabilities(t, 1)  # warm-up: A, the threshold and one iterate
-            s0, i0 = be.simulate_time_s, be.iterates_simulated
+            s0, c0, i0 = be.simulate_time_s, be.simulate_cpu_s, be.iterates_simulated
             be.probabilities(t, 1 + args.iterates)
             per = (be.simulate_time_s - s0) / (be.iterates_simulated - i0)
+            cpu = (be.simulate_cpu_s - c0) / (be.iterates_simulated - i0)
             print(f"{name:<22} {problem.space.size:>6} {order:<9} {be.num_qubits:>6} {be.iterate_gates:>7} "
-                  f"{build:>8.2f} {per:>10.3f} {be.max_bond_dimension:>5} {be.max_bond_after_compute:>7}", flush=True)
+                  f"{build:>8.2f} {per:>10.3f} {cpu:>9.3f} {be.max_bond_dimension:>5} {be.max_bond_after_compute:>7}", flush=True)
         if not args.no_table:
             t0 = time.perf_counter()
             cost = problem_cost(problem, lay, "table")
@@ -93,11 +95,12 @@ def main() -> None:
             q = int(np.quantile(cost.q_of_codes(lay.valid_codes()), 0.25)) + 1
             tab.probabilities(q, 1)
             build = time.perf_counter() - t0
-            t1 = time.perf_counter()
+            t1, c1 = time.perf_counter(), time.process_time()
             tab.probabilities(q, 1 + args.iterates)
             per = (time.perf_counter() - t1) / args.iterates
+            cpu = (time.process_time() - c1) / args.iterates
             print(f"{name:<22} {problem.space.size:>6} {'table/sv':<9} {tab.num_qubits:>6} {'':>7} {build:>8.2f} "
-                  f"{per:>10.4f} {'':>5}", flush=True)
+                  f"{per:>10.4f} {cpu:>9.4f}", flush=True)
 
 
 if __name__ == "__main__":

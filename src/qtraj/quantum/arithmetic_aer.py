@@ -146,6 +146,7 @@ class ArithmeticAerBackend(QuantumBackend):
         self.iterates_simulated = 0
         self.aer_runs = 0
         self.simulate_time_s = 0.0
+        self.simulate_cpu_s = 0.0  # CPU seconds of this process (Aer's threads included): the honest figure on a shared machine
         self.max_bond_dimension = 0
         self.iterate_gates = int(sum(1 for ci in self._iterate.data))
 
@@ -199,9 +200,10 @@ class ArithmeticAerBackend(QuantumBackend):
             qc.save_matrix_product_state(label="state")
         else:
             qc.save_statevector(label="state")
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         data = self.sim.run(qc, shots=1).result().data(0)
         self.simulate_time_s += time.perf_counter() - t0
+        self.simulate_cpu_s += time.process_time() - c0
         for k in range(0 if st.state is None else first, rotations + 1):
             p = np.asarray(data[f"p{k}"], dtype=float)
             st.probs.append(p / p.sum())
@@ -238,6 +240,7 @@ class ArithmeticAerBackend(QuantumBackend):
             "qubit_order": self.order_kind, "iterate_gates": self.iterate_gates,
             "iterates_simulated": self.iterates_simulated, "aer_runs": self.aer_runs,
             "build_time_s": self.build_time_s, "simulate_time_s": self.simulate_time_s,
+            "simulate_cpu_s": self.simulate_cpu_s,
             "seconds_per_iterate": self.simulate_time_s / self.iterates_simulated if self.iterates_simulated else None,
         }
         if self.method == "matrix_product_state":
