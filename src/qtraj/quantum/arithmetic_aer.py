@@ -24,11 +24,16 @@ after each, and the last state is kept (``save_matrix_product_state`` /
 ``set_matrix_product_state``, or the statevector) so that a larger ``r`` extends it.
 
 **Qubit order.** Aer's MPS keeps the qubits on a chain in circuit order and swaps distant
-qubits together for each gate, so the order is part of the cost: ``order="chain"``
-(default) places every qubit at the centre of use of the gates touching it
-(:func:`~qtraj.quantum.arithmetic.chain_order`), ``"natural"`` keeps the gate's order
-(registers one after the other). The order changes only which simulator qubit holds which
-logical qubit; the circuit is the same.
+qubits together for each gate, so the order is part of the cost. ``order="natural"``
+(default) keeps the gate's order: index registers, then the family's registers as its circuit
+lays them out (a family that places each register beside the ones it talks to is simulated
+faster), then the threshold and the comparison's ancillas. ``"spectral"`` (the Fiedler vector
+of the interaction graph) and ``"centre"`` (each qubit at the mean position of its gates,
+:func:`~qtraj.quantum.arithmetic.chain_order`) were slower on every instance measured here
+(``benchmarks/bench_arithmetic_mps.py``: 16 states 0.27 against 0.15 CPU s per iterate,
+64 states about four times slower): they cut registers apart, which lengthens the carry
+chains of the adders. The order changes only which simulator qubit holds which logical
+qubit; the circuit is the same.
 """
 
 from __future__ import annotations
@@ -85,7 +90,7 @@ class ArithmeticAerBackend(QuantumBackend):
     name = "aer"
 
     def __init__(self, rc: ReversibleCost, layout: IndexLayout, method: str | None = None, *,
-                 max_memory_bytes: int | None = None, order: str = "spectral", max_parallel_threads: int = 0,
+                 max_memory_bytes: int | None = None, order: str = "natural", max_parallel_threads: int = 0,
                  mps_options: dict[str, Any] | None = None, device: str = "CPU", cache_bytes: int = 2**28):
         super().__init__()
         if method is not None and method not in AER_METHODS:
