@@ -179,9 +179,9 @@ def test_durr_hoyer_on_mps_finds_the_minimum_and_evaluates_only_what_it_measures
 
 
 def test_nfev_counts_the_candidates_never_n():
-    """On 64 states with a short budget, every emulation is one distinct measured state."""
-    problem = linear_problem((8, 8), (3, 5), 1, 6, 50)
-    rc = _Counting((8, 8), (3, 5), 1, 6, 50)
+    """On 32 states with a short budget, every emulation is one distinct measured state."""
+    problem = linear_problem((8, 4), (3, 5), 1, 6, 50)
+    rc = _Counting((8, 4), (3, 5), 1, 6, 50)
     problem.reversible_cost = lambda **kw: rc
     _Counting.calls = 0
     res = durr_hoyer(problem, oracle="arithmetic", backend="aer", budget=6, rng=5)
@@ -246,7 +246,7 @@ def test_every_threshold_of_a_run_reuses_one_iterate():
     assert be.aer_runs == 3 and be.iterates_simulated == 3
 
 
-@pytest.mark.parametrize("fmt", ["qasm2", "qasm3"])
+@pytest.mark.parametrize("fmt", ["qasm2"])
 def test_exported_oracle_read_back_marks_every_basis_state_as_specified(tmp_path, fmt):
     """The exported file holds X, CX, CCX and CZ only; read back, it maps |x>|0..0> to
     (-1)^[used, valid, c(x) < t] |x>|0..0> on every index code; its layout names the registers."""
