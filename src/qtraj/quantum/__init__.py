@@ -5,6 +5,8 @@ In the order data flows:
 * :mod:`.layout`: index registers over the states (product or packed) and their bit order;
 * :mod:`.encoding`: quantized costs (:func:`problem_cost`: table or separable);
 * :mod:`.oracles`: the threshold oracle (phase flip where cost < y);
+* :mod:`.arithmetic`, :mod:`.arithmetic_aer`: the arithmetic threshold oracle from a family's
+  reversible cost circuit (no table), and its runs on Aer (statevector or matrix product state);
 * :mod:`.grover`: state preparation, diffusion, the Grover iterate, search circuits, resources;
 * :mod:`.samplers`: what measures ``A G_y^r |0>``: Aer, any Qiskit backend or sampler, the
   exact ideal statistics, the rank model;
@@ -18,6 +20,13 @@ In the order data flows:
 """
 
 from .amplification import amplification_problem, grover_iterations, marking_cost, marking_oracle
+from .arithmetic import (
+    ArithmeticIterateGate,
+    ArithmeticOracleGate,
+    arithmetic_iterate,
+    arithmetic_oracle,
+)
+from .arithmetic_aer import ArithmeticAerBackend
 from .constants import DEFAULT_LAMBDA, DEFAULT_MAX_VALUE_BITS
 from .counts import GateCounts
 from .decode import Decoded, decode_counts
@@ -48,6 +57,7 @@ from .minimum_finding import (
     quantum_random,
     run_durr_hoyer,
 )
+from .options import QuantumOptions
 from .oracles import (
     ThresholdOracleGate,
     encoder,
@@ -86,4 +96,6 @@ __all__ = [
     "GateCounts", "FaultTolerantModel", "FTTime",
     "amplification_problem", "grover_iterations", "marking_cost", "marking_oracle",
     "DEFAULT_LAMBDA", "DEFAULT_MAX_VALUE_BITS",
+    "ArithmeticOracleGate", "ArithmeticIterateGate", "arithmetic_oracle", "arithmetic_iterate", "ArithmeticAerBackend",
+    "QuantumOptions",
 ]
