@@ -113,7 +113,8 @@ _RADIUS = _opt("radius", "floats", "hybrid: half-width of the refined window (on
 _STEP = _opt("step", "floats", "hybrid: step of the refined grid (one number or one per variable)")
 _REFINE = _opt("refine_budget", "int", "hybrid: the most refined states when radius/step are not given")
 _BACKEND = _opt("backend", "str", "quantum backend: aer (gate-level on AerSimulator), ideal (exact statistics), "
-                "generic (a device-like target: Qiskit's GenericBackendV2, routed ISA circuits, noiseless) or auto "
+                "generic (a device-like target: Qiskit's GenericBackendV2, routed ISA circuits, noiseless), branches (oracle "
+                "arithmetic only: qtraj's exact branch simulator of the same circuits) or auto "
                 "(Aer when the circuit has <= 19 qubits, else ideal), or fake_NAME (an IBM calibrated fake device: "
                 "routed, with its noise; the 'devices' extra); the API also takes any Qiskit BackendV2 or BaseSamplerV2")
 _LAM = _opt("lam", "float", "Dürr–Høyer's growth factor lambda (> 1; default 1.34)")
@@ -155,7 +156,7 @@ _TABLE = (
     Method("durr-hoyer", durr_hoyer, "Dürr–Høyer minimum finding over every state", paper="Method IV", options=(
         *_QUANTUM, _BUDGET,
         _opt("oracle", "str", "threshold oracle: table (from every cost), separable (from the cost's terms), arithmetic "
-             "(the cost computed reversibly by the family's circuit, no table; backend aer) or auto",
+             "(the cost computed reversibly by the family's circuit, no table; backend aer or branches) or auto",
              choices=("table", "separable", "arithmetic", "auto")),
         _opt("strategy", "str", "the older name of --oracle", choices=("table", "separable", "arithmetic", "auto")),
         _opt("aer_method", "str", "Aer's simulation method for oracle arithmetic: statevector or matrix_product_state "

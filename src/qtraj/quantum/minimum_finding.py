@@ -61,7 +61,7 @@ __all__ = ["durr_hoyer", "quantum_random", "quantum_hybrid", "dh_budget", "parse
 #: (1,296 states, 19 qubits) takes about a minute on Aer (``benchmarks/bench_aer_sizes.py``)
 AUTO_AER_QUBITS = 19
 
-_BACKEND_NAMES = ("aer", "ideal", "generic", "auto")
+_BACKEND_NAMES = ("aer", "ideal", "generic", "branches", "auto")
 
 
 def dh_budget(N: float) -> float:
@@ -261,6 +261,9 @@ def prepare_search(problem: Problem, layout: IndexLayout, backend: Any = "auto",
     if is_fake_device_name(backend):
         backend = fake_device(backend)
     name = _check_backend(backend)
+    if name == "branches":
+        raise ValueError("backend 'branches': the branch simulator runs the arithmetic oracle's circuits (oracle "
+                         "'arithmetic'); the table and separable oracles run on 'aer', 'ideal' or a Qiskit backend")
     dev = aer_device(device)
     if dev == "GPU":
         if name == "auto":
@@ -327,10 +330,14 @@ def _prepare_arithmetic(problem: Problem, layout: IndexLayout, backend: Any, *, 
     """The sampler and the lazy comparison of the arithmetic oracle: no cost is tabulated."""
     from .arithmetic import arithmetic_cost, product_layout_of
     from .arithmetic_aer import ArithmeticAerBackend
+    from .branches import ArithmeticBranchBackend
 
-    if not (isinstance(backend, str) and backend in ("aer", "auto")):
-        raise ValueError(f"oracle 'arithmetic': runs its circuits on backend 'aer' (statevector or matrix_product_state); "
-                         f"got backend={backend!r} (the ideal backend needs every state's cost: use oracle 'table')")
+    if not (isinstance(backend, str) and backend in ("aer", "auto", "branches")):
+        raise ValueError(f"oracle 'arithmetic': runs its circuits on backend 'aer' (statevector or matrix_product_state) "
+                         f"or 'branches' (qtraj's exact branch simulator); got backend={backend!r} (the ideal backend "
+                         "needs every state's cost: use oracle 'table')")
+    if backend == "branches" and (aer_method is not None or aer_device(device) != "CPU"):
+        raise ValueError("backend 'branches': aer_method and device apply to backend 'aer'")
     if noise_model is not None:
         raise ValueError("oracle 'arithmetic': noise_model is not supported (a noisy 100-qubit circuit has no MPS form); "
                          "use oracle 'table' or 'separable'")
@@ -341,7 +348,11 @@ def _prepare_arithmetic(problem: Problem, layout: IndexLayout, backend: Any, *, 
                          "pass the family's options instead")
     rc = arithmetic_cost(problem, options)
     lay = product_layout_of(rc, layout)
-    be = ArithmeticAerBackend(rc, lay, aer_method, max_memory_bytes=max_memory_bytes, device=aer_device(device))
+    be: QuantumBackend
+    if backend == "branches":
+        be = ArithmeticBranchBackend(rc, lay)
+    else:
+        be = ArithmeticAerBackend(rc, lay, aer_method, max_memory_bytes=max_memory_bytes, device=aer_device(device))
     info = {"reversible_cost": dict(rc.info()), "word_bits": int(rc.word_bits), "fraction_bits": int(rc.fraction_bits),
             "threshold": "a register of word_bits + 1 qubits loaded by X gates at the start of each round's circuit; "
                          "one compiled iterate serves every round"}
