@@ -171,9 +171,12 @@ def test_resources_count_exactly_the_built_circuit_and_the_model_within_a_factor
     est = qtraj.estimate_resources(p, "arithmetic", classical=0.01, calls=calls)
     o = est.oracles["arithmetic"]
     assert o.available and o.source == "circuit"
-    t = transpile(arithmetic_oracle_circuit(_LinearCost()), basis_gates=["x", "cx", "ccx", "cz"], optimization_level=1,
-                  seed_transpiler=0)
+    t = arithmetic_oracle_circuit(_LinearCost())  # the export's flat gates (X, CX, CCX, CZ), counted as they are
+    assert set(t.count_ops()) <= {"x", "cx", "ccx", "cz"}
     ops = t.count_ops()
+    text, _ = qtraj.export(p, "oracle", 2.0, oracle="arithmetic", fmt="qasm2")
+    written = [line.split()[0] for line in text.splitlines() if line and line.split()[0] in ("ccx", "cx", "cz")]
+    assert written.count("ccx") == ops["ccx"] and written.count("cx") == ops["cx"]  # exactly the exported circuit
     c = o.details["circuit"]
     assert c["ccx"] == ops["ccx"] == o.oracle["toffolis"] > 0
     assert c["cx"] == ops["cx"] and c["cz"] == ops["cz"] == 1 and c["x"] == ops.get("x", 0)

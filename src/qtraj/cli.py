@@ -708,9 +708,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="fault-tolerant estimators of the run, side by side: builtin (qtraj's model, always), qsharp "
                     "(the Azure Quantum Resource Estimator, local) and qualtran (Qualtran's Gidney-Fowler model); "
                     "the last two need the 'estimators' extra")
-    pq.add_argument("--max-circuit-toffolis", type=float, default=1e5, dest="max_circuit_toffolis", metavar="N",
+    pq.add_argument("--max-circuit-toffolis", type=float, default=4e5, dest="max_circuit_toffolis", metavar="N",
                     help="arithmetic oracle: build and count the family's circuit where the cost model prices it at no "
-                    "more than N Toffolis (default 1e5); beyond, the model")
+                    "more than N Toffolis (default 4e5: paper-A up to --levels 4 --nodes 2); beyond, the model")
     pq.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     pq.set_defaults(func=cmd_resources)
 

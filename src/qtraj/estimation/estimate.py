@@ -207,11 +207,7 @@ def _arith_circuit(problem: Problem) -> tuple[Any, GateCounts, dict[str, Any]] |
         return str(exc)
     circ = arithmetic_oracle_circuit(rc)
     gc, det = circuit_gate_counts(circ)
-    try:
-        from ..quantum import arithmetic as _generic  # type: ignore[attr-defined,unused-ignore]  # noqa: F401
-        builder = "qtraj.quantum.arithmetic.ArithmeticOracleGate"
-    except ImportError:
-        builder = "qtraj.quantum.counts: U, the carry comparison [c < t], CZ kickback, U^dagger (no used-code flags)"
+    builder = "qtraj.quantum.arithmetic.flat_oracle (the gates qtraj export --oracle arithmetic writes)"
     det.update(builder=builder, word_bits=int(rc.word_bits), fraction_bits=int(rc.fraction_bits),
                reversible_cost=dict(rc.info()))
     return rc, gc, det
@@ -288,7 +284,7 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
                        best_two: Sequence[Sequence[int]] | None = None, reference: Sequence[float] | None = None,
                        max_classical_seconds: float = 60.0, estimator: str | Sequence[str] = "builtin",
                        estimator_params: Mapping[str, Mapping[str, Any]] | None = None,
-                       max_circuit_toffolis: float = 1e5) -> ResourceEstimate:
+                       max_circuit_toffolis: float = 4e5) -> ResourceEstimate:
     """Logical resources of Method IV on ``problem`` per oracle family, per call and per run, and the wall time.
 
     ``problem``: a :class:`~qtraj.problems.base.Problem` or a preset name. ``oracle``: a family

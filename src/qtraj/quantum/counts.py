@@ -789,54 +789,20 @@ ARITHMETIC_COUNT_BASIS = ("x", "cx", "ccx", "cz")
 
 
 def arithmetic_oracle_circuit(rc: Any) -> Any:
-    """The arithmetic threshold oracle built from a :class:`~qtraj.reversible.ReversibleCost`, as each
-    Grover iterate applies it (the threshold in its own register, loaded once per round).
+    """The arithmetic threshold oracle of a :class:`~qtraj.reversible.ReversibleCost` as the export
+    writes it: :func:`qtraj.quantum.arithmetic.flat_oracle` in X, CX, CCX and CZ (``U`` flattened,
+    the used-code flags, the comparison with the ``thr`` register, the kickback, ``U^dagger``),
+    without the X gates that load one threshold (``qtraj export`` adds ``2 popcount(t)`` of them
+    around the oracle; Toffolis and CNOTs do not depend on ``t``)."""
+    from .arithmetic import ARITHMETIC_BASIS, ArithmeticOracleGate, flat_oracle
 
-    The generic builder :class:`qtraj.quantum.arithmetic.ArithmeticOracleGate` is used where
-    it exists; until then ``U = rc.compute()``, the comparison ``[c < t]`` as the carry of
-    ``t + ~c`` (Qiskit's ripple-carry adder :func:`qiskit.synthesis.adder_ripple_c04`, the
-    threshold register one bit wider than the cost), a CZ on ``(valid, below)``, the comparison
-    undone and ``U^dagger`` (this stand-in does not flag unused codes: levels that are not a
-    power of two add the generic builder's flags).
-    """
-    try:
-        from .arithmetic import arithmetic_oracle as _generic  # type: ignore[import-not-found,unused-ignore]
-    except ImportError:
-        return _oracle_from_compute(rc)
-    return _generic(rc)
-
-
-def _oracle_from_compute(rc: Any) -> Any:
-    from qiskit import QuantumCircuit
-    from qiskit.synthesis import adder_ripple_c04
-
-    U = rc.compute()
-    n, w = sum(int(b) for b in rc.index_bits), int(rc.word_bits)
-    k = U.num_qubits
-    if k < n + w + 1:
-        raise ValueError(f"reversible cost: compute() has {k} qubits, fewer than the {n} index + {w} cost + 1 valid "
-                         "its widths declare")
-    qc = QuantumCircuit(k + w + 3, name="arithmetic_oracle")
-    q = qc.qubits
-    cost, valid = q[n:n + w], q[n + w]
-    thr, carry, helper = q[k:k + w + 1], q[k + w + 1], q[k + w + 2]
-    u = U.to_gate(label="U")
-    qc.append(u, q[:k])
-    adder = adder_ripple_c04(w, kind="half").to_gate(label="t+=~c")
-    qc.x(cost)
-    qc.append(adder, [*cost, *thr[:-1], carry, helper])
-    qc.cx(thr[-1], carry)  # t = 2^w: every valid state below
-    qc.cz(valid, carry)
-    qc.cx(thr[-1], carry)
-    qc.append(adder.inverse(), [*cost, *thr[:-1], carry, helper])
-    qc.x(cost)
-    qc.append(u.inverse(), q[:k])
-    return qc
+    return flat_oracle(ArithmeticOracleGate(rc), ARITHMETIC_BASIS)
 
 
 def circuit_gate_counts(circuit: Any) -> tuple[GateCounts, dict[str, Any]]:
-    """Counts of ``circuit`` transpiled as the export writes it (basis :data:`ARITHMETIC_COUNT_BASIS`,
-    ``optimization_level=1``, ``seed_transpiler=0``): ``(GateCounts, details)``.
+    """Counts of ``circuit`` in the basis :data:`ARITHMETIC_COUNT_BASIS`: as it is where it holds only
+    those gates (the export's flat oracle, :func:`arithmetic_oracle_circuit`), else transpiled
+    (``optimization_level=1``, ``seed_transpiler=0``): ``(GateCounts, details)``.
 
     ``GateCounts``: ``cx`` (CX and CZ: two-qubit Cliffords), ``x``, ``toffolis`` (CCX),
     ``depth``, ``toffoli_depth`` (the most CCX on one path). ``details``: the qubits, the ops
@@ -845,8 +811,13 @@ def circuit_gate_counts(circuit: Any) -> tuple[GateCounts, dict[str, Any]]:
     """
     from qiskit import transpile
 
-    mcx = sum(v for k, v in circuit.decompose(reps=8).count_ops().items() if str(k).startswith("mcx"))
-    t = transpile(circuit, basis_gates=list(ARITHMETIC_COUNT_BASIS), optimization_level=1, seed_transpiler=0)
+    flat = set(map(str, circuit.count_ops())) <= set(ARITHMETIC_COUNT_BASIS)
+    if flat:
+        t, mcx, how = circuit, 0, "none: the circuit as exported (flat X, CX, CCX, CZ)"
+    else:
+        mcx = sum(v for k, v in circuit.decompose(reps=8).count_ops().items() if str(k).startswith("mcx"))
+        t = transpile(circuit, basis_gates=list(ARITHMETIC_COUNT_BASIS), optimization_level=1, seed_transpiler=0)
+        how = "optimization_level=1, seed_transpiler=0"
     ops = {str(k): int(v) for k, v in t.count_ops().items()}
     bad = set(ops) - set(ARITHMETIC_COUNT_BASIS)
     if bad:  # pragma: no cover - the basis is fixed
@@ -859,4 +830,4 @@ def circuit_gate_counts(circuit: Any) -> tuple[GateCounts, dict[str, Any]]:
     return gc, {"qubits": int(t.num_qubits), "ops": ops, "ccx": ccx, "cx": ops.get("cx", 0), "cz": ops.get("cz", 0),
                 "x": ops.get("x", 0), "mcx_before_translation": int(mcx), "depth": depth, "toffoli_depth": tdepth,
                 "t_count_as_written": T_PER_CCX * ccx, "t_per_ccx": T_PER_CCX,
-                "basis": list(ARITHMETIC_COUNT_BASIS), "transpile": "optimization_level=1, seed_transpiler=0"}
+                "basis": list(ARITHMETIC_COUNT_BASIS), "transpile": how}
