@@ -11,9 +11,20 @@ When a line search stops early (a noisy quadrature, a feasibility wall) the loca
 restarts from where it got, alternating with the other bounded method (SLSQP after
 L-BFGS-B); ``info["polish"]["method"]`` names the methods used.
 
-The gradient is the family's own ``cost_gradient(values)`` when it has one (an optional
-method, not a capability), else central finite differences (one-sided at a bound) of the
-batch cost when the family's batch cost is exact (``batch_rtol == 0``), else of the
+**What the gradient stage optimizes.** When the family has exact derivatives
+(:attr:`~qtraj.problems.Problem.has_gradient`: ``cost_and_gradient(values)`` returns one
+state's *smooth cost*, the batch quadrature or the exact closed form, and its gradient in
+closed form) the local solve runs on that cost to convergence, as IPOPT does on one
+discretization, and the result is then re-evaluated once with the accurate cost, which is
+what is reported and compared with the grid state (``info["polish"]`` records
+``smooth_cost`` and ``smooth_vs_accurate``, their relative difference; the families' smooth
+costs agree with the accurate ones to about rounding near the optimum, tested). If the
+accurate cost calls the result infeasible, the solve is redone on the accurate cost.
+The local solve runs with one BLAS thread: scipy's L-BFGS-B makes many tiny BLAS calls,
+and a BLAS thread pool waking up for each made it 30x slower on a loaded 2-core machine.
+Families without derivatives: central finite differences (one-sided at a bound) of the
+batch cost when it is exact (``batch_rtol == 0``; the moon landing: its cost is a compiled
+root solve, so the 2D + 1 states of a difference gradient cost one batch call), else of the
 accurate cost.
 
 The polished state lies off the grid by design. The returned result keeps the grid
@@ -33,6 +44,7 @@ from typing import Any
 
 import numpy as np
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 from .problems.base import Problem
 from .result import SearchResult
@@ -98,49 +110,86 @@ def polish_result(problem: Problem, result: SearchResult, method: str = "L-BFGS-
         c = float(problem.accurate_cost(v))
         return c if math.isfinite(c) else penalty
 
-    grad_fn: Callable[[np.ndarray], np.ndarray]
-    fun_and_grad: Callable[[np.ndarray], tuple[float, np.ndarray]] | None = None
-    analytic = getattr(problem, "cost_gradient", None)
-    if callable(analytic):
-        record["gradient"] = "analytic"
+    def accurate_fd(v: np.ndarray) -> tuple[float, np.ndarray]:
+        va = np.asarray(v, dtype=float)
+        return fun(va), finite_difference_gradient(costs_accurate, va, lo, hi)
 
-        def grad_fn(v: np.ndarray) -> np.ndarray:
-            return np.asarray(analytic(v), dtype=float)
-    else:
+    def costs_accurate(V: np.ndarray) -> np.ndarray:
+        nfev[0] += V.shape[0]
+        c = np.array([problem.accurate_cost(row) for row in V], dtype=float)
+        return np.where(np.isfinite(c), c, penalty)
+
+    stage: Callable[[np.ndarray], tuple[float, np.ndarray]]
+    if problem.has_gradient:
+        # the family's smooth cost (a fixed quadrature, or exact) with its exact gradient: optimized
+        # to convergence like IPOPT on one discretization, then the accurate cost of the result
+        record["gradient"] = "analytic (cost_and_gradient)"
+
+        def stage(v: np.ndarray) -> tuple[float, np.ndarray]:
+            nfev[0] += 1
+            c, g = problem.cost_and_gradient(np.asarray(v, dtype=float))
+            if not math.isfinite(c):
+                return penalty, np.zeros(x0.size)
+            return float(c), np.asarray(g, dtype=float)
+    elif problem.batch_rtol == 0.0:
+        record["gradient"] = "central differences of the batch cost"
         batch = _batch_or_accurate(problem)
-        record["gradient"] = "central differences of the " + ("batch" if problem.batch_rtol == 0.0 else "accurate") + " cost"
 
         def costs(V: np.ndarray) -> np.ndarray:
             nfev[0] += V.shape[0]
             c = batch(V)
             return np.where(np.isfinite(c), c, penalty)
 
-        def grad_fn(v: np.ndarray) -> np.ndarray:
-            return finite_difference_gradient(costs, np.asarray(v, dtype=float), lo, hi)
+        def stage(v: np.ndarray) -> tuple[float, np.ndarray]:
+            # the batch cost is exact: the value and its differences in one batch call each
+            va = np.asarray(v, dtype=float)
+            return float(costs(va[None, :])[0]), finite_difference_gradient(costs, va, lo, hi)
+    else:
+        record["gradient"] = "central differences of the accurate cost"
+        stage = accurate_fd
 
-        if problem.batch_rtol == 0.0:
-            # the batch cost is exact: the value and its differences in one batch call
-            def fun_and_grad(v: np.ndarray) -> tuple[float, np.ndarray]:
-                va = np.asarray(v, dtype=float)
-                c0 = float(costs(va[None, :])[0])
-                return c0, finite_difference_gradient(costs, va, lo, hi)
+    with threadpool_limits(limits=1, user_api="blas"):
+        x1, s1, nit, used, res = _local(stage, x0, method, lo, hi, ftol, gtol, maxiter, restarts)
+    f1 = float(problem.accurate_cost(x1)) if x1 is not x0 else f0
+    if problem.has_gradient and not math.isfinite(f1):
+        # the smooth cost accepted a state the accurate test refuses (r < 0 between nodes, a path
+        # that regains the start height between quadrature nodes): redo it on the accurate cost
+        record["gradient"] += "; accurate cost infeasible there, redone with central differences of the accurate cost"
+        with threadpool_limits(limits=1, user_api="blas"):
+            x1, s1, nit2, used2, res = _local(accurate_fd, x0, method, lo, hi, ftol, gtol, maxiter, restarts)
+        nit += nit2
+        used += [u for u in used2 if u not in used]
+        f1 = float(problem.accurate_cost(x1))
+    if problem.has_gradient and math.isfinite(f1) and math.isfinite(s1):
+        record["smooth_cost"] = s1
+        record["smooth_vs_accurate"] = abs(s1 - f1) / max(abs(f1), 1e-300)
+    record["method"] = "+".join(used)
+    record.update(nit=nit, nfev=int(nfev[0]), success=bool(res.success), message=str(res.message))
+    if math.isfinite(f1) and f1 < f0:
+        record["improved"] = True
+        return _finish(problem, result, x1, f1, grid, record, t0)
+    return _finish(problem, result, x0, f0, grid, record, t0)
 
-    opts = _options(method, ftol, gtol, maxiter, f0)
+
+def _local(stage: Callable[[np.ndarray], tuple[float, np.ndarray]], x0: np.ndarray, method: str, lo: np.ndarray,
+           hi: np.ndarray, ftol: float, gtol: float, maxiter: int, restarts: int) -> tuple[np.ndarray, float, int, list[str], Any]:
+    """Bounded local minimization of ``stage`` (value and gradient) from ``x0``. A line search
+    that stops early (noisy quadrature, a feasibility wall) restarts from where it got,
+    alternating with the other bounded method. Returns ``(x, stage value, nit, methods, last result)``."""
+    f1 = stage(x0)[0]
+    x1 = x0
+    opts = _options(method, ftol, gtol, maxiter, f1)
     blist = list(zip(lo, hi, strict=True))
-    x1, f1, nit = x0, f0, 0
-    # a line search that stops early (noisy quadrature, a feasibility wall) restarts from where it got,
-    # alternating with the other bounded method; the best accurate cost is kept
+    nit = 0
     used = [method]
     current = method
+    res: Any = None
     for _ in range(restarts + 1):
         o = opts if current == method else _options(current, ftol, gtol, maxiter, f1)
-        if fun_and_grad is not None:
-            res = minimize(fun_and_grad, x1, jac=True, method=current, bounds=blist, options=o)
-        else:
-            res = minimize(fun, x1, jac=grad_fn, method=current, bounds=blist, options=o)
+        res = minimize(stage, x1, jac=True, method=current, bounds=blist, options=o)
         nit += int(getattr(res, "nit", 0))
         xt = np.clip(np.asarray(res.x, dtype=float), lo, hi)
-        ft = float(problem.accurate_cost(xt))
+        ft = stage(xt)[0]
         better = math.isfinite(ft) and ft < f1 - 1e-15 * max(1.0, abs(f1))
         if better:
             x1, f1 = xt, ft
@@ -152,12 +201,7 @@ def polish_result(problem: Problem, result: SearchResult, method: str = "L-BFGS-
                 used.append(current)
             elif not better:
                 break
-    record["method"] = "+".join(used)
-    record.update(nit=nit, nfev=int(nfev[0]), success=bool(res.success), message=str(res.message))
-    if math.isfinite(f1) and f1 < f0:
-        record["improved"] = True
-        return _finish(problem, result, x1, f1, grid, record, t0)
-    return _finish(problem, result, x0, f0, grid, record, t0)
+    return x1, float(f1), nit, used, res
 
 
 def _options(method: str, ftol: float, gtol: float, maxiter: int, f: float) -> dict[str, Any]:

@@ -134,6 +134,8 @@ class Problem(abc.ABC):
     batch_rtol: float = 0.0
     #: True when ``cost_range`` already uses all cores (compiled kernels)
     parallel_inside: bool = False
+    #: True when :meth:`cost_and_gradient` gives exact derivatives (polish uses them)
+    has_gradient: bool = False
 
     def __init__(self, name: str, space: SearchSpace, paper: PaperRecord | None = None):
         if not isinstance(space, SearchSpace):
@@ -180,6 +182,12 @@ class Problem(abc.ABC):
         """Careful cost of one state (default: the batch cost)."""
         v = np.asarray(values, dtype=float).reshape(1, -1)
         return float(self.cost_values(v)[0])
+
+    def cost_and_gradient(self, values: Any) -> tuple[float, np.ndarray]:
+        """One state's smooth cost (the batch cost, or a fixed quadrature of it) and its exact
+        gradient, ``(+inf, zeros)`` where infeasible; only where :attr:`has_gradient` is True.
+        :func:`qtraj.polish.polish_result` optimizes it, then reports the accurate cost."""
+        raise NotImplementedError(f"{self.name}: no exact gradient (has_gradient is False)")
 
     def objective(self, cost: Any) -> Any:
         """Physical objective from the cost (``-cost`` for maximization problems)."""

@@ -185,6 +185,11 @@ class GridProblem(Problem):
     decorate:
         Optional ``decorate(ax)``, called on the matplotlib axes after the path is drawn
         (obstacles, banks, the continuous optimum, axis labels).
+    gradient:
+        Optional ``gradient(values) -> array`` of length ``D``: the exact gradient of ``cost``
+        at one state (same sign convention: of the objective with ``maximize=True``).
+        ``polish=True`` then optimizes ``cost`` with it (:meth:`cost_and_gradient`) instead
+        of finite differences, and reports ``accurate_cost`` of the result.
 
     Capabilities are declared from what is given: ``"separable"`` with ``separable``,
     ``"reference"`` with ``reference``, ``"figures"`` with ``path``.
@@ -233,8 +238,11 @@ class GridProblem(Problem):
         reference: Mapping[str, Any] | None = None,
         path: PathFunction | None = None,
         decorate: Callable[[Any], Any] | None = None,
+        gradient: Callable[[np.ndarray], Any] | None = None,
     ) -> None:
         self._fn = _check_callable("cost", cost)
+        self._gradient = _check_callable("gradient", gradient, optional=True)
+        self.has_gradient = self._gradient is not None
         if not isinstance(space, SearchSpace):
             raise ArgumentTypeError(f"space: expected SearchSpace, got {type(space).__name__}")
         name = _check_str("name", name)
@@ -335,6 +343,20 @@ class GridProblem(Problem):
             raise ValueError(f"accurate_cost: returned {r} at {v[0].tolist()}; mark an infeasible state with {mark}")
         return self._sign * r
 
+    def cost_and_gradient(self, values: Any) -> tuple[float, np.ndarray]:
+        """``cost`` of one state and the user's ``gradient`` (negated with ``maximize=True``)."""
+        if self._gradient is None:
+            raise NotImplementedError(f"{self.name}: no gradient= was given")
+        v = np.asarray(values, dtype=float).reshape(1, -1)
+        c = float(self.cost_values(v)[0])
+        if not math.isfinite(c):
+            return math.inf, np.zeros(self.space.ndim)
+        g = np.asarray(self._gradient(np.array(v[0])), dtype=float).reshape(-1)
+        if g.shape != (self.space.ndim,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"gradient: expected {self.space.ndim} finite numbers at {v[0].tolist()}, got shape {g.shape}"
+                             + ("" if g.shape != (self.space.ndim,) else " with non-finite entries"))
+        return c, self._sign * g
+
     # ------------------------------------------------------------ structure
     def with_space(self, space: SearchSpace, name: str | None = None) -> GridProblem:
         """The same functions on another grid of the same variables (hybrid methods refine grids)."""
@@ -346,7 +368,7 @@ class GridProblem(Problem):
             self._fn, space, name=self.name if name is None else name, vectorized=self.vectorized,
             separable=self._separable, accurate_cost=self._accurate, batch_rtol=self.batch_rtol,
             objective_name=self.objective_name, maximize=self.maximize, reference=self._reference,
-            path=self._path, decorate=self._decorate)
+            path=self._path, decorate=self._decorate, gradient=self._gradient)
 
     def _build_terms(self) -> tuple[float, list[Term]]:
         fn = self._separable

@@ -343,6 +343,7 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
 
     exhaustive_rate = 8e6
     parallel_inside = True
+    has_gradient = True
     # measured: <= 3e-10 relative for states within 1 % of the optimum at 32 nodes
     # (tests/test_brachistochrone.py); 1e-8 leaves a wide margin
     batch_rtol = 1e-8
@@ -402,6 +403,28 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
                 T = np.sqrt((1 + Dv**2) / Qd[:, :-1]) @ self._wq
             out[lo : lo + vb.shape[0]] = np.where(ok, T, np.inf)
         return out
+
+    def cost_and_gradient(self, values: Any) -> tuple[float, FloatArray]:
+        """The batch cost of one state and its exact gradient (the polish stage's objective).
+
+        ``T = sum_q W_q f_q`` with ``f_q = sqrt((1 + D_q^2) / Q_q)``, the slope ``D = cD + v BD``
+        and the depth quotient ``Q = cQ + v BQ`` both linear in the node values ``v``, so
+        ``dT/dv = BD (W D / (Q f)) - BQ (W f / (2 Q))``. ``(+inf, 0)`` where a quotient is
+        ``<= 0`` (the batch cost's infeasibility test). Near the optimum the batch rule
+        agrees with :meth:`accurate_cost` to rounding (tested), which is why polish
+        optimizes it and reports the accurate cost of the result."""
+        v = np.asarray(values, dtype=float).reshape(-1)
+        if v.size != self.space.ndim:
+            raise ValueError(f"values: expected {self.space.ndim} values, got {v.size}")
+        Qd = self._cQ + v @ self._BQ
+        if not Qd.min() > 0:
+            return math.inf, np.zeros_like(v)
+        Q = Qd[:-1]
+        Dv = self._cD + v @ self._BD
+        f = np.sqrt((1.0 + Dv * Dv) / Q)
+        wf = self._wq * f
+        grad = self._BD @ (self._wq * Dv / (Q * f)) - self._BQ[:, :-1] @ (0.5 * wf / Q)
+        return float(wf.sum()), np.asarray(grad, dtype=float)
 
     def _kernel_tables(self) -> tuple[IntArray, FloatArray, FloatArray]:
         if self._tables is None:
@@ -466,6 +489,7 @@ class PiecewiseLinearBrachistochrone(_BrachistochroneBase):
     capabilities = frozenset({"separable", "reference", "figures"})
 
     exhaustive_rate = 2e7
+    has_gradient = True
 
     def __init__(self, name: str, space: SearchSpace, nodes: Sequence[float] | FloatArray, physics: Brachistochrone | None = None, paper: PaperRecord | None = None):
         physics = physics or Brachistochrone()
@@ -495,6 +519,36 @@ class PiecewiseLinearBrachistochrone(_BrachistochroneBase):
         t = self.physics.segment_time(x[:-1], y[:, :-1], x[1:], y[:, 1:])
         total: np.ndarray = t.sum(axis=1)
         return total
+
+    def cost_and_gradient(self, values: Any) -> tuple[float, FloatArray]:
+        """The exact time of one state and its exact gradient (closed form).
+
+        Segment ``k`` from ``(x_k, y_k)`` to ``(x_{k+1}, y_{k+1})`` takes ``t = c l / S`` with
+        ``c = 2 / sqrt(2 g)``, ``l`` its length and ``S = sqrt(h_a) + sqrt(h_b)`` (depths
+        ``h = y0 - y``), so ``dt/dy_a = c (-dy / (l S) + l / (2 S^2 sqrt(h_a)))`` and
+        ``dt/dy_b = c (dy / (l S) + l / (2 S^2 sqrt(h_b)))`` with ``dy = y_b - y_a``.
+        ``(+inf, 0)`` where a free node is at or above the start height (depth ``<= 0``)."""
+        v = np.asarray(values, dtype=float).reshape(-1)
+        if v.size != self.space.ndim:
+            raise ValueError(f"values: expected {self.space.ndim} values, got {v.size}")
+        y0 = self.physics.start[1]
+        h = y0 - self._full(v[None, :])[0]
+        if not h[1:].min() > 0:
+            return math.inf, np.zeros_like(v)
+        rh = np.sqrt(h)
+        dx = np.diff(self.nodes)
+        dy = -np.diff(h)
+        length = np.hypot(dx, dy)
+        S = rh[:-1] + rh[1:]
+        c = 2.0 / math.sqrt(2 * self.physics.g)
+        t = c * length / S
+        common = c * dy / (length * S)
+        half = c * length / (2.0 * S * S)
+        with np.errstate(divide="ignore"):  # the start node's depth is 0; its slot is dropped
+            da = -common + half / rh[:-1]
+        db = common + half / rh[1:]
+        grad = da[1:] + db[:-1]  # free node k+1 ends segment k and starts segment k+1
+        return float(t.sum()), np.asarray(grad, dtype=float)
 
     def separable_terms(self) -> tuple[float, list[Term]]:
         """One unary term for the first and last segment, a pair term for each inner one."""

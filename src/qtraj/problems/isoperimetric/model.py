@@ -244,6 +244,7 @@ class IsoperimetricLagrange(Problem):
     #: <= 4e-8 (paper-H, 18 nodes), <= 4e-11 (paper-G, 16 nodes)
     batch_rtol = 1e-7
     parallel_inside = True
+    has_gradient = True
 
     def __init__(
         self,
@@ -300,6 +301,7 @@ class IsoperimetricLagrange(Problem):
         self._Bk = np.ascontiguousarray(np.concatenate([PhiA, CX, CY, self._Bp], axis=1))
         self._const = self.spec.area_constant
         self._tables: tuple[np.ndarray, np.ndarray] | None = None
+        self._polish: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     # ------------------------------------------------------------------ set-up
     def _exact_gram(self) -> np.ndarray:
@@ -446,6 +448,42 @@ class IsoperimetricLagrange(Problem):
             i = np.concatenate([i, extra])
             c = np.concatenate([c, np.full(extra.size, np.inf)])
         return i, c
+
+    def _polish_rule(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(w, Phi, DPhi)`` of the polish cost's Gauss-Legendre rule (``4 quad_points`` nodes:
+        near the optimum it agrees with the adaptive length to rounding; the batch rule's 1e-11
+        would move the polished state by more than the accurate cost can tell)."""
+        if self._polish is None:
+            t, wgl = gauss_legendre(4 * self.quad_points)
+            half = 0.5 * (THETA_END - THETA_START)
+            th = THETA_START + half * (t + 1.0)
+            self._polish = (wgl * half, np.array([b(th) for b in self.basis]), np.array([b(th) for b in self.dbasis]))
+        return self._polish
+
+    def cost_and_gradient(self, values: Any) -> tuple[float, np.ndarray]:
+        """``-A`` of one state by a fixed Gauss-Legendre rule and its exact gradient (polish's objective).
+
+        ``A = C I / L^2`` with ``I = v^T G v`` (exact Gram matrix) and ``L = sum_q w_q s_q``,
+        ``s = sqrt(p^2 + p'^2)``, ``p = v Phi``, ``p' = v DPhi`` at the rule's nodes:
+        ``dI/dv = 2 G v``, ``dL/dv = Phi (w p / s) + DPhi (w p' / s)``, so
+        ``d(-A)/dv = -C (dI/dv / L^2 - 2 I dL/dv / L^3)``. ``(+inf, 0)`` where ``r >= 0`` fails
+        (the certified test of :meth:`feasible`) or ``p = 0``."""
+        v = self._one(values)
+        if not self.feasible(v):
+            return math.inf, np.zeros_like(v)
+        w, Phi, DPhi = self._polish_rule()
+        p = v @ Phi
+        dp = v @ DPhi
+        sq = np.sqrt(p * p + dp * dp)
+        L = float(w @ sq)
+        if not L > 0:
+            return math.inf, np.zeros_like(v)
+        Gv = self._gram @ v
+        integral = float(v @ Gv)
+        ws = np.divide(w, sq, out=np.zeros_like(w), where=sq > 0)
+        dL = Phi @ (ws * p) + DPhi @ (ws * dp)
+        grad = -self._const * (2.0 * Gv / (L * L) - 2.0 * integral * dL / L**3)
+        return -self._const * integral / (L * L), np.asarray(grad, dtype=float)
 
     def accurate_cost(self, values: Any) -> float:
         v = self._one(values)
