@@ -37,8 +37,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 from numpy.polynomial import Chebyshev
+from numpy.polynomial.chebyshev import chebadd, chebder, chebdiv, chebsub
 
 from ...space import SearchSpace
+from .._kernels import adaptive_cheb
 from .._quadrature import adaptive_gauss, gauss_legendre
 from ..base import PaperRecord, Problem, Term
 
@@ -382,6 +384,9 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
         self._cQ = qbase(xq1)
         self._cD = family.base.deriv()(x)
         self._tables: tuple[IntArray, FloatArray, FloatArray] | None = None
+        lin = Chebyshev.identity(domain=family.base.domain, window=family.base.window) - x0
+        self._series = (family.base.coef, [b.coef for b in family.basis], lin.coef,
+                        tuple(float(t) for t in family.base.mapparms()))
 
     def with_space(self, space: SearchSpace, name: str | None = None) -> PolynomialBrachistochrone:
         return PolynomialBrachistochrone(name or self.name, space, self.family, self.physics, None, self.quad_points)
@@ -460,7 +465,29 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
         return i[keep], c[keep]
 
     def accurate_cost(self, values: Any) -> float:
-        return self.physics.time_of_polynomial(self.path(values))
+        """:meth:`Brachistochrone.time_of_polynomial` of the state's path, on coefficient arrays
+        with the adaptive quadrature compiled (the same rules and tolerances; agrees to ~1e-16,
+        tested): the finalists of every search are re-evaluated with it."""
+        v = np.asarray(values, dtype=float).reshape(-1)
+        if v.size != len(self.family.basis):
+            raise ValueError(f"values: expected {len(self.family.basis)} values, got {v.size}")
+        base, C, lin, (off, scl) = self._series
+        pc: FloatArray = np.asarray(base, dtype=float)
+        for vk, ck in zip(v, C, strict=True):
+            pc = np.asarray(chebadd(pc, vk * ck), dtype=float)
+        y0 = self.physics.start[1]
+        qc: FloatArray = np.asarray(chebdiv(chebsub([y0], pc), lin)[0], dtype=float)
+        dom, win = self.family.base.domain, self.family.base.window
+        if not quotient_feasible(Chebyshev(qc, domain=dom, window=win), self.physics.start, self.physics.end):
+            return math.inf
+        dc: FloatArray = np.ascontiguousarray(chebder(pc, 1, scl), dtype=np.float64)
+        if dc.size == 0:
+            dc = np.zeros(1)
+        x16, w16 = gauss_legendre(16)
+        x32, w32 = gauss_legendre(32)
+        c = 2.0 / math.sqrt(2 * self.physics.g)
+        return float(adaptive_cheb(1, dc, np.ascontiguousarray(qc), off, scl, self.physics.start[0], c,
+                                   0.0, math.sqrt(self.physics.span), 1e-13, 4000, x16, w16, x32, w32))
 
     def describe(self, values: Any) -> dict[str, Any]:
         p = self.path(values)

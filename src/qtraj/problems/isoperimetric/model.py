@@ -99,10 +99,12 @@ from typing import Any
 
 import numpy as np
 from numpy.polynomial import Chebyshev, Polynomial
+from numpy.polynomial.chebyshev import chebder
 
 from ..._validation import check_int
 from ...result import SearchResult
 from ...space import SearchSpace
+from .._kernels import adaptive_cheb
 from .._quadrature import adaptive_gauss, gauss_legendre
 from ..base import PaperRecord, Problem
 from ._kernels import _bern_nonneg, _bern_scratch, _iso_range, _iso_rows, _iso_topk
@@ -271,6 +273,8 @@ class IsoperimetricLagrange(Problem):
         self.quad_points = max(16, 2 * n + 8) if quad_points is None else check_int("quad_points", quad_points, 4)
         self.basis = _chebyshev_basis(full)
         self.dbasis = [b.deriv() for b in self.basis]
+        self._coef = np.array([b.coef for b in self.basis])  # (n, n + 1): p's series is v @ _coef
+        self._map = tuple(float(t) for t in self.basis[0].mapparms())
         lin = Chebyshev.identity(domain=[THETA_START, THETA_END], window=[-1, 1]) - THETA_START
         self.qbasis = [divmod(b, lin)[0] for b in self.basis]
         deg_q = n - 1
@@ -350,7 +354,25 @@ class IsoperimetricLagrange(Problem):
         return bernstein_nonnegative(beta, FEAS_TOL)
 
     def unscaled_length(self, values: Any, rtol: float = 1e-14) -> float:
-        """``L[p] = int sqrt(p^2 + p'^2)`` by adaptive Gauss-Legendre."""
+        """``L[p] = int sqrt(p^2 + p'^2)`` by adaptive Gauss-Legendre (compiled: the
+        finalists' re-evaluation; the same rules and tolerances as
+        :func:`~qtraj.problems._quadrature.adaptive_gauss`, which :meth:`_unscaled_length_numpy` uses)."""
+        v = self._one(values)
+        C = self._coef
+        pc = 0.0 * C[0]
+        for vk, ck in zip(v, C, strict=True):
+            pc = pc + vk * ck
+        off, scl = self._map
+        dc = np.ascontiguousarray(chebder(pc, 1, scl))
+        if dc.size == 0:
+            dc = np.zeros(1)
+        x16, w16 = gauss_legendre(16)
+        x32, w32 = gauss_legendre(32)
+        return float(adaptive_cheb(0, np.ascontiguousarray(pc), dc, off, scl, 0.0, 1.0, THETA_START, THETA_END,
+                                   rtol, 4000, x16, w16, x32, w32))
+
+    def _unscaled_length_numpy(self, values: Any, rtol: float = 1e-14) -> float:
+        """:meth:`unscaled_length` through numpy's Chebyshev objects (the reference of the tests)."""
         p = self.polynomial(values)
         dp = p.deriv()
 

@@ -345,6 +345,18 @@ def _solve_state(a2: float, a3: float, a4: float, t1: float, t2: float, t3: floa
     return np.inf, np.nan, 0
 
 
+@njit(cache=True)
+def _solve_rows(X: FloatArray, par: FloatArray, tau: FloatArray, a1: FloatArray, interval: IntArray) -> None:  # pragma: no cover - compiled
+    """:func:`_solve_batch` in the calling thread: for a few states (polish's difference
+    gradients, finalists) a parallel region's start costs more than the solves (40 ms
+    against 0.1 ms for 7 states on a loaded 2-core machine)."""
+    for i in range(X.shape[0]):
+        t, a, j = _solve_state(X[i, 0], X[i, 1], X[i, 2], X[i, 3], X[i, 4], X[i, 5], X[i, 6], par)
+        tau[i] = t
+        a1[i] = a
+        interval[i] = j
+
+
 @njit(cache=True, parallel=True)
 def _solve_batch(X: FloatArray, par: FloatArray, tau: FloatArray, a1: FloatArray, interval: IntArray) -> None:  # pragma: no cover - compiled
     """X: (n, 7) rows a2, a3, a4, t1, t2, t3, t4."""

@@ -23,7 +23,7 @@ from ..._validation import ArgumentTypeError, check_int
 from ...result import SearchResult
 from ...space import SearchSpace
 from ..base import PaperRecord, Problem
-from ._kernels import _solve_batch
+from ._kernels import _solve_batch, _solve_rows
 from .exact import OPTIONS as _EXACT_OPTIONS
 from .exact import exact_search as _exact_search
 from .physics import PAPER_SWITCH_TIMES, FloatArray, MoonPhysics, _psi_np
@@ -131,7 +131,7 @@ class MoonLanding(Problem):
         a1 = np.empty(n)
         interval = np.empty(n, dtype=np.int64)
         if n:
-            _solve_batch(X, self._par, tau, a1, interval)
+            (_solve_batch if n >= 256 else _solve_rows)(X, self._par, tau, a1, interval)
         with np.errstate(over="ignore"):
             mass = np.where(np.isfinite(tau), self.physics.mass_at_touchdown(np.where(np.isfinite(tau), tau, 0.0)), -np.inf)
         return {"tau": tau, "a1": a1, "interval": interval, "final_mass": mass}
