@@ -1,14 +1,15 @@
 """Global, then local: qtraj's grid search + polish beside CasADi + IPOPT (the ``polish`` extra).
 
-    python benchmarks/bench_polish.py [--starts 100] [--no-docs]
+    python benchmarks/bench_polish.py [--starts 100] [--repeats 5] [--no-docs] [--quick]
 
 One run prints, and writes to ``docs/polish.md`` with the figure
 ``docs/figures/polish_local_minima.png`` (every number below comes from this script):
 
 1. the piecewise-linear brachistochrone with 50 and 200 segments (presets ``pwl-50``,
-   ``pwl-200``): qtraj's DP over the grid + polish against IPOPT on the same
-   parametrization (exact segment times) from a straight-line start: both optima, their
-   difference, and the wall time of each;
+   ``pwl-200``): qtraj's polish (numba warm) against CasADi + IPOPT (graph built and
+   solved) on the same parametrization (exact segment times) from a straight-line start:
+   both optima, their relative difference, each one's median time of interleaved runs and
+   the ratio; then every paper preset's polish time;
 2. paper-A and paper-D: the grid optimum, the polished optimum and the error against the
    cycloid;
 3. the isoperimetric G, H, I: the grid and polished areas against pi/18;
@@ -22,6 +23,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import statistics
 import time
 from pathlib import Path
 
@@ -38,8 +41,10 @@ G = 9.8
 
 
 def _ipopt_pwl(n: int) -> tuple[float, float, np.ndarray]:
+    """CasADi graph built and IPOPT solved (tol 1e-12) from the straight line: (optimum, seconds, x)."""
     import casadi as ca
 
+    t0 = time.perf_counter()
     xs = np.linspace(0.0, math.pi, n + 1)
     y = ca.MX.sym("y", n - 1)
     ys = ca.vertcat(2.0, y, 0.0)
@@ -51,9 +56,54 @@ def _ipopt_pwl(n: int) -> tuple[float, float, np.ndarray]:
     solver = ca.nlpsol("s", "ipopt", {"x": y, "f": T},
                        {"ipopt.print_level": 0, "print_time": 0, "ipopt.tol": 1e-12})
     start = 2.0 * (1 - xs[1:-1] / math.pi)  # the straight line
-    t0 = time.perf_counter()
     sol = solver(x0=start, lbx=0.0, ubx=2.0 - 1e-9)
     return float(sol["f"]), time.perf_counter() - t0, np.asarray(sol["x"]).ravel()
+
+
+def pwl_side_by_side(n: int, repeats: int) -> dict:
+    """qtraj's polish (numba warm: the grid search done once, then polish_result timed) and
+    CasADi + IPOPT (graph built and solved), interleaved, ``repeats`` times each: medians."""
+    from qtraj.polish import polish_result
+
+    p = get_problem(f"pwl-{n}")
+    grid = qtraj.solve(p, "dp")
+    polish_result(p, grid)  # warm
+    _ipopt_pwl(n)
+    tq, ti = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        r = polish_result(p, grid)
+        tq.append(time.perf_counter() - t0)
+        fi, t, _ = _ipopt_pwl(n)
+        ti.append(t)
+    return {"grid": grid, "res": r, "t_polish": statistics.median(tq), "t_ipopt": statistics.median(ti), "f_ipopt": fi,
+            "rel": (r.fun - fi) / fi}
+
+
+#: every paper preset and the search that reaches its grid optimum here
+PAPER_PRESETS = (("paper-A", "exhaustive", {}), ("paper-B", "exhaustive", {}), ("paper-C", "hybrid", {"rng": 1}),
+                 ("paper-D", "exhaustive", {}), ("paper-D3", "exhaustive", {}), ("paper-F", "exhaustive", {}),
+                 ("paper-G", "exhaustive", {}), ("paper-H", "branch-and-bound", {"progress": False}),
+                 ("paper-I", "hybrid", {"rng": 1}), ("paper-moon", "exact", {"progress": False}),
+                 ("paper-moon-switch", "exact", {"progress": False}))
+
+
+def preset_polish_times(repeats: int, names: set[str] | None = None) -> list[tuple[str, str, object, float]]:
+    from qtraj.polish import polish_result
+
+    rows = []
+    for name, method, kw in PAPER_PRESETS:
+        if names is not None and name not in names:
+            continue
+        p = get_problem(name)
+        grid = qtraj.solve(p, method, **kw)
+        ts = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            r = polish_result(p, grid)
+            ts.append(time.perf_counter() - t0)
+        rows.append((name, method, r, statistics.median(ts)))
+    return rows
 
 
 # ------------------------------------------------------------ the shoal crossing
@@ -181,7 +231,11 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--starts", type=int, default=100)
     ap.add_argument("--no-docs", action="store_true")
+    ap.add_argument("--repeats", type=int, default=5, help="interleaved runs per timing (medians; default 5)")
+    ap.add_argument("--quick", action="store_true", help="section 1 and the preset table only, 1 run each, no docs")
     a = ap.parse_args(argv)
+    if a.quick:
+        a.repeats, a.no_docs = 1, True
     out: list[str] = []
 
     def emit(s: str = "") -> None:
@@ -191,18 +245,30 @@ def main(argv: list[str] | None = None) -> int:
     import casadi
 
     emit("## 1. Piecewise-linear brachistochrone: DP + polish against IPOPT\n")
-    emit(f"CasADi {casadi.__version__} + IPOPT, exact segment times, straight-line start, tol 1e-12; "
-         "qtraj: DP over 201 heights in [0, 2] per node, then L-BFGS-B (finite differences) from the grid optimum.\n")
-    emit("| preset | grid optimum (s) | qtraj DP + polish (s) | IPOPT (s) | difference | qtraj DP time | polish time | IPOPT time |")
+    emit(f"CasADi {casadi.__version__} + IPOPT on the same discretization (exact segment times, straight-line start, "
+         "tol 1e-12), timed from building the CasADi graph to the solution; qtraj: DP over 201 heights in [0, 2] per "
+         "node, then `polish_result` (L-BFGS-B on the exact time with its closed-form gradient, from the grid "
+         f"optimum; numba warm) timed alone. Medians of {a.repeats} interleaved runs; load average "
+         f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs at the start.\n")
+    emit("| preset | grid optimum (s) | qtraj polished (s) | IPOPT (s) | relative difference | qtraj polish time | IPOPT time | polish / IPOPT |")
     emit("|---|---|---|---|---|---|---|---|")
     for n in (50, 200):
-        t0 = time.perf_counter()
-        r = qtraj.solve(f"pwl-{n}", "dp", polish=True)
-        tq = time.perf_counter() - t0
-        fi, ti, _ = _ipopt_pwl(n)
-        pol = r.info["polish"]["wall_time_s"]
-        emit(f"| pwl-{n} | {r.fun_grid:.10f} | {r.fun:.10f} | {fi:.10f} | {r.fun - fi:+.2e} | "
-             f"{r.wall_time_s:.3f} s | {pol:.2f} s (total {tq:.2f} s) | {ti:.3f} s |")
+        w = pwl_side_by_side(n, a.repeats)
+        r = w["res"]
+        emit(f"| pwl-{n} | {r.fun_grid:.12f} | {r.fun:.15f} | {w['f_ipopt']:.15f} | {w['rel']:+.2e} | "
+             f"{w['t_polish']:.3f} s | {w['t_ipopt']:.3f} s | **{w['t_polish'] / w['t_ipopt']:.2f}** |")
+
+    emit("\n### Every paper preset polished\n")
+    emit("`polish_result` alone (numba warm), median of the same runs; gradient: "
+         "analytic = the family's closed form (`cost_and_gradient`), else central differences of the exact batch cost.\n")
+    emit("| preset | search | grid objective | polished objective | gradient | local method | polish time |")
+    emit("|---|---|---|---|---|---|---|")
+    for name, method, r, t in preset_polish_times(a.repeats):
+        pr = r.info["polish"]
+        emit(f"| {name} | {method} | {float(r.info['grid']['objective']):.12g} | {r.objective:.12g} | "
+             f"{pr['gradient'].split(' (')[0]} | {pr['method']} | {t:.3f} s |")
+    if a.quick:
+        return 0
 
     emit("\n## 2. Polynomial brachistochrone: paper-A and paper-D polished\n")
     emit("| preset | grid optimum (s) | polished (s) | cycloid (s) | grid error | polished error | search | polish |")
@@ -244,9 +310,10 @@ def main(argv: list[str] | None = None) -> int:
                 "Generated by `python benchmarks/bench_polish.py` (needs the `polish` extra: casadi). "
                 "`solve(problem, method, polish=True)` / `qtraj solve ... --polish` runs the search, then "
                 "scipy L-BFGS-B (restarted with SLSQP where its line search stops early) on the same parametrization "
-                "from the best grid state, inside the grid's bounds, "
-                "with the accurate cost (finite-difference gradients; infeasible states are never accepted, and "
-                "polish never returns a worse state than the grid's). The result's `x`/`fun` are the polished, "
+                "from the best grid state, inside the grid's bounds: on the family's smooth cost with its closed-form gradient "
+                "where it has one (`cost_and_gradient`: every brachistochrone and isoperimetric family; then the accurate cost "
+                "of the result is what is reported), else with central differences of the exact batch cost (the moon landing); "
+                "infeasible states are never accepted, and polish never returns a worse state than the grid's. The result's `x`/`fun` are the polished, "
                 "off-grid values; `x_grid`/`fun_grid` (and `info['grid']`) the grid optimum; `index` stays the "
                 "grid state's. Timings are wall seconds on the machine that ran the script.\n\n")
         (ROOT / "docs" / "polish.md").write_text(head + "\n".join(out) + "\n")
