@@ -7,10 +7,15 @@ for a table oracle); on a statevector simulator that ladder is thousands of pass
 the state. Its action is a diagonal unitary. :func:`diagonal_iterate` keeps every other
 gate of the iterate as it is (``H`` on the value register, the inverse QFT, the sign
 ``Z``, the uncompute step, the diffusion ``A (2|0><0| - I) A^dagger``) and hands Aer the
-phase block as **one** :class:`~qiskit.circuit.library.DiagonalGate` on the index and
-value qubits,
+phase block as diagonals: the phase
 
-.. math:: |x\rangle|j\rangle \mapsto e^{2\pi i\, j\, q(x) / 2^m} |x\rangle|j\rangle ,
+.. math:: |x\rangle|j\rangle \mapsto e^{2\pi i\, j\, q(x) / 2^m} |x\rangle|j\rangle
+   = \prod_b e^{2\pi i\, j_b\, (2^b q(x) \bmod 2^m) / 2^m} |x\rangle|j\rangle
+
+factorizes over the value bits ``j_b``, so it is ``m`` commuting
+:class:`~qiskit.circuit.library.DiagonalGate` s, one on the index qubits and value qubit ``b``
+(``m 2^{n+1}`` phases in all instead of ``2^{n+m}``: the Python-side copies and Aer's
+conversion of the phase lists, which dominated a run's wall time, shrink by ``2^{m-1}/m``),
 
 followed by one phase gate per value qubit for the threshold,
 ``|j> -> exp(-2 pi i j q_y / 2^m) |j>`` (the threshold stays a
@@ -43,16 +48,19 @@ def _registers(cost: QuantizedCost) -> tuple[list[QuantumRegister], QuantumRegis
     return idx, QuantumRegister(cost.value_bits, "val")
 
 
-def _phase_table(cost: QuantizedCost) -> np.ndarray:
-    """``exp(2 pi i j q(x) / 2^m)`` with index ``x + 2^n j`` (index qubits least significant)."""
+def _phase_tables(cost: QuantizedCost) -> list[np.ndarray]:
+    """Per value bit ``b``: ``exp(2 pi i j_b (2^b q(x) mod 2^m) / 2^m)`` with index ``x + 2^n j_b``
+    (index qubits least significant, then value qubit ``b``)."""
     n, m = cost.layout.num_qubits, cost.value_bits
     if n + m > DIAGONAL_MAX_QUBITS:
         raise ValueError(f"diagonal form: {n + m} qubits exceed DIAGONAL_MAX_QUBITS = {DIAGONAL_MAX_QUBITS}")
     q = np.asarray(cost.q_of_codes(np.arange(2**n)), dtype=np.int64)
-    j = np.arange(2**m, dtype=np.int64)
-    k = np.mod(np.outer(j, q), 2**m)  # exact integer phase index: no rounding of large j q
-    table: np.ndarray = np.exp(2j * math.pi * k / 2**m).ravel()
-    return table
+    ones = np.ones(2**n, dtype=complex)
+    out = []
+    for b in range(m):
+        k = np.mod(q * (1 << b), 2**m)  # exact integer phase index: no rounding of large 2^b q
+        out.append(np.concatenate([ones, np.exp(2j * math.pi * k / 2**m)]))
+    return out
 
 
 def diagonal_oracle(cost: QuantizedCost, threshold: int | float | ParameterExpression) -> QuantumCircuit:
@@ -64,14 +72,16 @@ def diagonal_oracle(cost: QuantizedCost, threshold: int | float | ParameterExpre
     m = cost.value_bits
     enc = QuantumCircuit(*idx, val, name="encode(q-y) diagonal")
     enc.h(val)
-    enc.append(DiagonalGate(list(_phase_table(cost))), enc.qubits)
+    index = enc.qubits[: cost.layout.num_qubits]
+    for b, table in enumerate(_phase_tables(cost)):
+        enc.append(DiagonalGate(table.tolist()), [*index, val[b]])
     for b in range(m):
         enc.p(-2 * math.pi * 2**b / 2**m * threshold, val[b])
     enc.append(QFTGate(m).inverse(), val)
     qc = QuantumCircuit(*idx, val, name="oracle (diagonal form)")
-    qc.compose(enc, inplace=True)
+    qc.compose(enc, inplace=True, copy=False)
     qc.z(val[-1])
-    qc.compose(enc.inverse(), inplace=True)
+    qc.compose(enc.inverse(), inplace=True, copy=False)
     return qc
 
 
@@ -81,6 +91,6 @@ def diagonal_iterate(cost: QuantizedCost, threshold: int | float | Parameter,
     prep = state_preparation(cost.layout) if prep is None else prep
     oracle = diagonal_oracle(cost, threshold)
     qc = QuantumCircuit(*oracle.qregs, name="G (diagonal form)")
-    qc.compose(oracle, inplace=True)
-    qc.compose(diffusion(cost.layout, prep), qc.qubits[: cost.layout.num_qubits], inplace=True)
+    qc.compose(oracle, inplace=True, copy=False)
+    qc.compose(diffusion(cost.layout, prep), qc.qubits[: cost.layout.num_qubits], inplace=True, copy=False)
     return qc

@@ -37,6 +37,7 @@ from qiskit.circuit import (
     ParameterExpression,
     QuantumCircuit,
 )
+from qiskit.circuit.library import DiagonalGate
 
 from .._limits import CircuitTooLarge, memory_budget
 from .._validation import ArgumentTypeError
@@ -297,6 +298,7 @@ class AerBackend(_CircuitBackend):
         self.sim = AerSimulator(method=method, noise_model=noise_model, max_parallel_threads=threads,
                                 device=self.device, **options)
         self._t: tuple[QuantumCircuit, QuantumCircuit] | None = None
+        self._param_at: list[int] | None = None
         self._cache: OrderedDict[float, _ThresholdStates] = OrderedDict()
         self._cache_bytes = int(cache_bytes)
         #: iterates Aer simulated (each at most once per threshold with ``reuse``) and Aer executions
@@ -317,13 +319,17 @@ class AerBackend(_CircuitBackend):
         parametrized gates are copied, every other operation (the diagonal's 2^k phases
         included) is shared, so binding and appending cost no copy of the circuit."""
         _, it_t = self._transpiled()
-        ops = []
-        for ci in it_t.data:
-            op = ci.operation
-            if getattr(op, "is_parameterized", lambda: False)():
-                op = op.copy()
-                op.params = [float(v.assign(self.y, q_y)) if isinstance(v, ParameterExpression) else v for v in op.params]
-            ops.append(ci if op is ci.operation else ci.replace(operation=op))
+        if self._param_at is None:  # which operations hold the threshold: found once (a diagonal's 2^k
+            # phases are never a parameter, and testing them on every round cost seconds)
+            self._param_at = [i for i, ci in enumerate(it_t.data)
+                              if not isinstance(ci.operation, DiagonalGate)
+                              and getattr(ci.operation, "is_parameterized", lambda: False)()]
+        ops = list(it_t.data)
+        for i in self._param_at:
+            ci = ops[i]
+            op = ci.operation.copy()
+            op.params = [float(v.assign(self.y, q_y)) if isinstance(v, ParameterExpression) else v for v in op.params]
+            ops[i] = ci.replace(operation=op)
         return ops
 
     def probabilities(self, q_y: float, rotations: int) -> np.ndarray:
