@@ -1,6 +1,6 @@
 """qtraj's Dürr–Høyer (separable threshold oracle) against qiskit-optimization's GroverOptimizer.
 
-    python benchmarks/bench_grover_optimizer.py [--quick] [--threads 1] [--full-dh12]
+    python benchmarks/bench_grover_optimizer.py [--quick] [--threads 1] [--full-dh12] [--max-n 12] [--seeds 3] [--seeds-large 1]
 
 Needs ``pip install qiskit-optimization`` (0.7.0 works with Qiskit 2.x). On random QUBOs
 (``QUBOProblem.random(n, rng=seed)``, integer coefficients in [-10, 10]), measured in the
@@ -18,9 +18,11 @@ A. the Grover iterate of each tool: qubits and two-qubit gates after the same
 B. exactness checks on Aer statevectors (n = 6): qtraj's oracle marks exactly ``q < q_y``,
    and both tools' search circuits give the textbook Grover distribution
    ``sin^2((2r+1) theta)`` that the exact-statistics runs of D sample from.
-C. full solves on Aer, side by side, n = 6..10 (the headline: qtraj's wall time over
-   GroverOptimizer(num_iterations=10)'s, and both tools' true-minimum hits):
-   ``durr_hoyer(q, backend='aer', strategy='separable', rng=seed)`` and
+C. full solves on Aer, side by side, interleaved per seed, n = 6..12 (the headline: the ratio
+   per n of qtraj's median wall time over GroverOptimizer(num_iterations=10)'s, and both tools'
+   true-minimum hits): ``durr_hoyer(q, backend='aer', strategy='separable', rng=seed)`` with the
+   paper's stopping rule and with ``budget="5.43 sqrt(N)"`` (the stopping-rule study's measured
+   99 % point, an option reported as such), and
    ``GroverOptimizer(m, num_iterations=k, sampler=qiskit_aer.primitives.SamplerV2(seed=seed),
    pass_manager=preset level 1 for AerSimulator).solve(qp)``; wall time (construction and
    transpilation included), oracle calls (Grover iterates applied), true-minimum hits.
@@ -59,10 +61,15 @@ def _args():
     p.add_argument("--threads", type=int, default=1, help="OpenMP threads for Aer (default 1)")
     p.add_argument("--full-dh12", action="store_true", help="really run the 2^12-state Dürr–Høyer on Aer")
     p.add_argument("--figure", help="write section E's seconds-per-iterate figure to this PNG")
+    p.add_argument("--max-n", type=int, default=12, help="largest n of the Aer solves (default 12)")
+    p.add_argument("--seeds", type=int, default=3, help="seeds per n of the Aer solves up to n = 10 (default 3)")
+    p.add_argument("--seeds-large", type=int, default=1, help="seeds per n of the Aer solves for n = 11, 12 (default 1: "
+                   "GroverOptimizer takes 10-25 min per solve there)")
     return p.parse_args()
 
 
-ARGS = _args() if __name__ == "__main__" else argparse.Namespace(quick=True, threads=1, full_dh12=False, figure=None)
+ARGS = _args() if __name__ == "__main__" else argparse.Namespace(quick=True, threads=1, full_dh12=False, figure=None, max_n=7,
+                                                                   seeds=2, seeds_large=1)
 os.environ["OMP_NUM_THREADS"] = str(ARGS.threads)
 warnings.filterwarnings("ignore", category=DeprecationWarning)  # Qiskit 2.x deprecations inside qiskit-optimization
 warnings.filterwarnings("ignore", message=".*pass_manager.*")
@@ -254,9 +261,14 @@ def go_solve(q, f, seed, sampler_kind="aer", num_iterations=3):
     return {"wall": wall, "fun": fx, "hit": fx <= f.min() + 1e-9, "calls": sum(REC.powers), "rounds": len(REC.powers), "m": m}
 
 
-def qt_solve(q, f, seed, backend="aer"):
+#: the stopping-rule study's measured 99 % point (docs/stopping_rule.md: paper-A 5.43 sqrt(N), paper-G 5.22):
+#: an optional budget, reported as such beside the paper's default rule
+B99 = "5.43 sqrt(N)"
+
+
+def qt_solve(q, f, seed, backend="aer", budget=None):
     t0 = time.perf_counter()
-    r = durr_hoyer(q, backend=backend, strategy="separable", rng=seed)
+    r = durr_hoyer(q, backend=backend, strategy="separable", rng=seed, budget=budget)
     wall = time.perf_counter() - t0
     return {"wall": wall, "inner": r.wall_time_s, "fun": r.fun, "hit": r.fun <= f.min() + 1e-9,
             "calls": r.oracle_calls, "rounds": r.circuits_run, "m": r.info.get("value_qubits"),
@@ -349,50 +361,68 @@ def section_checks(n=6, seed=0):
 
 
 # --------------------------------------------------------------------------- C. Aer solves
-def section_aer_solves(plan, with_go3=True):
-    print("\nC. full solves on Aer (statevector), side by side; wall = whole call incl. circuit building/transpiling")
-    print("   calls = Grover iterates applied; to-min = qtraj's iterates until its final minimum; GO(it=k): num_iterations=k (3 is the default)")
-    print(f"{'n':>3} {'seeds':>5} | {'qtraj wall':>10} {'calls':>6} {'to-min':>6} {'hits':>5} | {'GO(it=3)':>8} {'calls':>6} {'hits':>5} | "
-          f"{'GO(it=10)':>9} {'calls':>6} {'hits':>5} | {'qt/GO3':>6} {'qt/GO10':>7}  (wall: median s)")
+def section_aer_solves(plan):
+    print("\nC. full solves on Aer (statevector), side by side, interleaved per seed; wall = whole call incl. circuit building/transpiling")
+    print(f"   qtraj: the paper's stopping rule (default) and budget={B99!r} (the stopping-rule study's 99 % point, docs/stopping_rule.md);")
+    print("   GO: GroverOptimizer(num_iterations=10); calls = Grover iterates applied; to-min = qtraj's iterates until its final minimum")
+    print(f"{'n':>3} {'seeds':>5} | {'qtraj wall':>10} {'calls':>6} {'hits':>5} | {'qt 99% wall':>11} {'calls':>6} {'hits':>5} | "
+          f"{'GO(it=10)':>9} {'calls':>6} {'hits':>5} | {'qt/GO':>6} {'qt99/GO':>7}  (wall: median s)")
     out = {}
     for n, seeds in plan:
-        qt, g3, g10 = [], [], []
+        qt, q99, g10 = [], [], []
         for s in seeds:
             q, f = qubo(n, s)
             qt.append(qt_solve(q, f, s, "aer"))
-            g3.append(go_solve(q, f, s, "aer", 3) if with_go3 else {"wall": float("nan"), "calls": 0, "hit": False})
+            q99.append(qt_solve(q, f, s, "aer", budget=B99))
             g10.append(go_solve(q, f, s, "aer", 10))
             print(f"      n={n} seed={s}: qtraj {qt[-1]['wall']:.1f}s calls={qt[-1]['calls']} to-min={qt[-1]['tomin']} hit={qt[-1]['hit']} | "
-                  f"GO3 {g3[-1]['wall']:.1f}s calls={g3[-1]['calls']} hit={g3[-1]['hit']} | "
-                  f"GO10 {g10[-1]['wall']:.1f}s calls={g10[-1]['calls']} hit={g10[-1]['hit']}", flush=True)
+                  f"qtraj 99% {q99[-1]['wall']:.1f}s calls={q99[-1]['calls']} hit={q99[-1]['hit']} | "
+                  f"GO10 {g10[-1]['wall']:.1f}s calls={g10[-1]['calls']} hit={g10[-1]['hit']} | load {os.getloadavg()[0]:.1f}", flush=True)
         k = len(seeds)
-        wq, w3, w10 = (med([r["wall"] for r in x]) for x in (qt, g3, g10))
-        out[n] = (qt, g3, g10)
-        print(f"{n:>3} {k:>5} | {wq:>9.1f}s {med([r['calls'] for r in qt]):>6g} {med([r['tomin'] for r in qt]):>6g} {sum(r['hit'] for r in qt):>2}/{k:<2} | "
-              f"{w3:>7.1f}s {med([r['calls'] for r in g3]):>6g} {sum(r['hit'] for r in g3):>2}/{k:<2} | "
-              f"{w10:>8.1f}s {med([r['calls'] for r in g10]):>6g} {sum(r['hit'] for r in g10):>2}/{k:<2} | {wq / w3:>6.2f} {wq / w10:>7.2f}", flush=True)
+        wq, w99, w10 = (med([r["wall"] for r in x]) for x in (qt, q99, g10))
+        out[n] = (qt, q99, g10)
+        print(f"{n:>3} {k:>5} | {wq:>9.1f}s {med([r['calls'] for r in qt]):>6g} {sum(r['hit'] for r in qt):>2}/{k:<2} | "
+              f"{w99:>10.1f}s {med([r['calls'] for r in q99]):>6g} {sum(r['hit'] for r in q99):>2}/{k:<2} | "
+              f"{w10:>8.1f}s {med([r['calls'] for r in g10]):>6g} {sum(r['hit'] for r in g10):>2}/{k:<2} | {wq / w10:>6.3f} {w99 / w10:>7.3f}", flush=True)
+    print("\n   RATIO per n (median qtraj wall / median GroverOptimizer(num_iterations=10) wall, same run):")
+    print(f"   {'n':>3} | {'default rule':>12} | {'budget ' + B99:>20} | hits default / 99% / GO")
+    for n, (qt, q99, g10) in out.items():
+        k = len(qt)
+        w10 = med([r["wall"] for r in g10])
+        print(f"   {n:>3} | {med([r['wall'] for r in qt]) / w10:>12.3f} | {med([r['wall'] for r in q99]) / w10:>20.3f} | "
+              f"{sum(r['hit'] for r in qt)}/{k} / {sum(r['hit'] for r in q99)}/{k} / {sum(r['hit'] for r in g10)}/{k}", flush=True)
     allq = [r for qt, _, _ in out.values() for r in qt]
+    all99 = [r for _, q99, _ in out.values() for r in q99]
     all10 = [r for _, _, g10 in out.values() for r in g10]
-    tq, t10 = sum(r["wall"] for r in allq), sum(r["wall"] for r in all10)
-    print(f"   HEADLINE n = {min(out)}..{max(out)}: qtraj {tq:.1f} s vs GroverOptimizer(num_iterations=10) {t10:.1f} s in total "
-          f"(qtraj / GO = {tq / t10:.2f}); true-minimum hits qtraj {sum(r['hit'] for r in allq)}/{len(allq)}, "
+    tq, t99, t10 = sum(r["wall"] for r in allq), sum(r["wall"] for r in all99), sum(r["wall"] for r in all10)
+    print(f"   HEADLINE n = {min(out)}..{max(out)}: qtraj {tq:.1f} s (default rule), {t99:.1f} s (budget {B99}) vs "
+          f"GroverOptimizer(num_iterations=10) {t10:.1f} s in total (qtraj / GO = {tq / t10:.3f}, {t99 / t10:.3f}); "
+          f"true-minimum hits qtraj {sum(r['hit'] for r in allq)}/{len(allq)}, {sum(r['hit'] for r in all99)}/{len(all99)}, "
           f"GO {sum(r['hit'] for r in all10)}/{len(all10)}", flush=True)
     return out
 
 
 # --------------------------------------------------------------------------- D. exact statistics
+WIDE = 200
+
+
 def section_exact(ns, nseeds):
     print("\nD. true-minimum hits, each tool's own loop with exact measurement statistics (no Aer); calls = Grover iterates, median")
-    print(f"{'n':>3} {'seeds':>5} | {'qtraj hits':>10} {'calls':>6} {'to-min':>6} {'DH budget':>9} | {'GO(it=3) hits':>13} {'calls':>6} | {'GO(it=10) hits':>14} {'calls':>6}")
+    print(f"   qtraj 99%: budget={B99!r}; its hits also over {WIDE} seeds (qtraj's ideal runs are cheap)")
+    print(f"{'n':>3} {'seeds':>5} | {'qtraj hits':>10} {'calls':>6} {'to-min':>6} {'DH budget':>9} | {'qt 99% hits':>11} {'calls':>6} "
+          f"{'(' + str(WIDE) + ' seeds)':>14} | {'GO(it=3) hits':>13} {'calls':>6} | {'GO(it=10) hits':>14} {'calls':>6}")
     for n in ns:
-        qt, g3, g10 = [], [], []
+        qt, q99, g3, g10 = [], [], [], []
         for s in range(nseeds(n)):
             q, f = qubo(n, s)
             qt.append(qt_solve(q, f, s, "ideal"))
+            q99.append(qt_solve(q, f, s, "ideal", budget=B99))
             g3.append(go_solve(q, f, s, "exact", 3))
             g10.append(go_solve(q, f, s, "exact", 10))
+        wide = [qt_solve(*qubo(n, s), s, "ideal", budget=B99)["hit"] for s in range(WIDE)]
         k = len(qt)
         print(f"{n:>3} {k:>5} | {sum(r['hit'] for r in qt):>4}/{k:<5} {med([r['calls'] for r in qt]):>6g} {med([r['tomin'] for r in qt]):>6g} {dh_budget(2**n):>9.0f} | "
+              f"{sum(r['hit'] for r in q99):>5}/{k:<5} {med([r['calls'] for r in q99]):>6g} {sum(wide):>9}/{WIDE:<4} | "
               f"{sum(r['hit'] for r in g3):>7}/{k:<5} {med([r['calls'] for r in g3]):>6g} | "
               f"{sum(r['hit'] for r in g10):>8}/{k:<5} {med([r['calls'] for r in g10]):>6g}", flush=True)
 
@@ -511,14 +541,14 @@ def main():
         ns = [6, 7]
         section_resources(ns, [0, 1, 2])
         section_checks()
-        section_aer_solves([(6, [0, 1]), (7, [0, 1])], with_go3=False)
+        section_aer_solves([(6, [0, 1]), (7, [0, 1])])
         section_exact(ns, lambda n: 10)
         section_iterate_time([6, 7, 8], with_go_up_to=8)
     else:
         ns = list(range(6, 13))
         section_resources(ns, [0, 1, 2])
         section_checks()
-        section_aer_solves([(n, [0, 1, 2]) for n in range(6, 11)], with_go3=False)
+        section_aer_solves([(n, list(range(ARGS.seeds if n <= 10 else ARGS.seeds_large))) for n in range(6, ARGS.max_n + 1)])
         section_exact(ns, lambda n: 10 if n <= 8 else 6)
         times = section_iterate_time(ns, with_go_up_to=12)
         section_dh12(times.get(12), ARGS.full_dh12)

@@ -1,6 +1,6 @@
 """Before/after timing of a code change: the same searches on two source trees, interleaved.
 
-    python benchmarks/bench_redesign.py --before /path/to/old/src [--repeats 3]
+    python benchmarks/bench_redesign.py --before /path/to/old/src [--repeats 3] [--only SUBSTRINGS] [--quick]
 
 Runs each search in a fresh interpreter per tree and repeat (``PYTHONPATH`` set to the tree's
 ``src``), alternating the trees so that a noisy shared machine affects both alike, and prints
@@ -23,10 +23,13 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 
 WORKER = r"""
-import json, sys, time
+import json, os, sys, time
 import qtraj
 out = {}
+ONLY = [w for w in os.environ.get("QTRAJ_BENCH_ONLY", "").split(",") if w]
 def timed(name, f):
+    if ONLY and not any(w in name for w in ONLY):
+        return
     f()  # compile / warm caches
     t0 = time.perf_counter(); r = f(); out[name] = [time.perf_counter() - t0, repr(getattr(r, "x", None))]
 A = qtraj.get_problem("paper-A")
@@ -44,8 +47,8 @@ print(json.dumps(out))
 """
 
 
-def run(src: Path) -> dict[str, list]:
-    env = dict(os.environ, PYTHONPATH=str(src))
+def run(src: Path, only: str = "") -> dict[str, list]:
+    env = dict(os.environ, PYTHONPATH=str(src), QTRAJ_BENCH_ONLY=only)
     p = subprocess.run([sys.executable, "-c", WORKER], env=env, capture_output=True, text=True, check=True)
     return json.loads(p.stdout.strip().splitlines()[-1])
 
@@ -55,15 +58,21 @@ def main() -> None:
     ap.add_argument("--before", required=True, type=Path, help="the old tree's src folder")
     ap.add_argument("--after", type=Path, default=HERE.parent / "src", help="the new tree's src folder (default: this one)")
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--only", default="", help="comma-separated substrings of the searches to run (default: all); "
+                    "'paper-A exhaustive,paper-G exhaustive' is the small-search check of issue 20")
+    ap.add_argument("--quick", action="store_true", help="paper-A and paper-G exhaustive only, 3 repeats")
     args = ap.parse_args()
+    if args.quick:
+        args.only = args.only or "paper-A exhaustive,paper-G exhaustive"
     times: dict[str, dict[str, list[float]]] = {"before": {}, "after": {}}
     states: dict[str, dict[str, str]] = {"before": {}, "after": {}}
     for rep in range(args.repeats):
         for label, src in (("before", args.before), ("after", args.after)):
-            for name, (t, x) in run(src).items():
+            for name, (t, x) in run(src, args.only).items():
                 times[label].setdefault(name, []).append(t)
                 states[label][name] = x
             print(f"repeat {rep + 1}/{args.repeats}: {label} done", file=sys.stderr, flush=True)
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs; medians of {args.repeats} interleaved runs")
     print(f"{'search':<42} {'before [s]':>11} {'after [s]':>11} {'after/before':>13}  same state")
     for name in times["before"]:
         b = statistics.median(times["before"][name])
