@@ -3,8 +3,10 @@
 * every submodule imported first, in a fresh interpreter, leaves every method of the
   method table working (import order never matters);
 * no module imports (at module level or inside a function) a module above it in the data
-  flow space -> result -> problems -> classical | quantum -> methods -> plotting ->
+  flow space -> result -> problems -> classical | quantum -> estimation | methods -> plotting ->
   reproduce -> cli, and problem families never import the registry that collects them;
+* no module of ``qtraj.quantum`` imports ``qtraj.classical`` or a concrete problem family
+  (generic code reaches a family only through its declared capabilities);
 * no attribute of a package shadows one of its submodules.
 """
 
@@ -29,7 +31,8 @@ MODULES = sorted(m.name for m in pkgutil.walk_packages(qtraj.__path__, "qtraj.")
 RANKS = [
     ("qtraj._validation", 0), ("qtraj._cluster", 0), ("qtraj._io", 0), ("qtraj._interrupt", 0), ("qtraj._limits", 0),
     ("qtraj.space", 1), ("qtraj.result", 2), ("qtraj.reversible", 2), ("qtraj.problems", 3),
-    ("qtraj._two_stage", 4), ("qtraj.classical", 5), ("qtraj.quantum", 6), ("qtraj.methods", 7), ("qtraj.polish", 7),
+    ("qtraj._two_stage", 4), ("qtraj.classical", 5), ("qtraj.quantum", 6), ("qtraj.estimation", 7),
+    ("qtraj.methods", 7), ("qtraj.polish", 7), ("qtraj.optimization", 7),
     ("qtraj.plotting", 8), ("qtraj.reproduce", 9), ("qtraj.cli", 10), ("qtraj.__main__", 11),
 ]
 
@@ -125,6 +128,25 @@ def test_no_module_imports_a_module_above_it():
     assert not problems, problems
 
 
+def test_quantum_imports_neither_classical_nor_a_family():
+    """``qtraj.quantum`` sees problems only through ``qtraj.problems.base``: no ``qtraj.classical``, no
+    ``qtraj.problems.<family>`` nor the package that re-exports the families. The registry is allowed:
+    decoding and the reference circuits rebuild a problem from the preset name a layout JSON records,
+    by name, never by family."""
+    allowed = {"qtraj.problems.base", "qtraj.problems.registry"}
+    quantum = [m for m in MODULES if m.startswith("qtraj.quantum")]
+    assert len(quantum) > 10
+    problems = []
+    for module in quantum:
+        for target in _imports(Path(importlib.util.find_spec(module).origin), module):
+            if target.startswith("qtraj.classical") or (target.startswith("qtraj.problems") and target not in allowed):
+                problems.append(f"{module} imports {target}")
+    assert not problems, problems
+    # the check sees what it must: a family module and the estimate do import these
+    assert "qtraj.classical" in _imports(Path(importlib.util.find_spec("qtraj.estimation.classical_time").origin),
+                                         "qtraj.estimation.classical_time")
+
+
 def test_no_module_registers_at_import_time():
     """No module calls a ``register*`` function at module level."""
     offenders = []
@@ -155,3 +177,39 @@ def test_public_names_resolve_and_the_version_comes_from_metadata():
     assert (SRC / "py.typed").is_file()
     for name in ("QUBOProblem", "MoonLanding", "IsoperimetricLagrange", "DHStatistics", "SearchDefaults", "METHODS"):
         assert name in qtraj.__all__
+
+
+def test_top_level_exports_the_backends_the_cost_type_and_the_readme_helpers_and_no_dead_names():
+    import qtraj.methods
+    import qtraj.quantum.samplers
+    import qtraj.reproduce.compute
+
+    for name in ("AerBackend", "IdealBackend", "RankBackend", "QuantizedCost", "problem_cost", "decode_counts",
+                 "plot_result", "amplification_problem", "marking_oracle", "DEFAULT_LAMBDA", "DEFAULT_MAX_VALUE_BITS"):
+        assert name in qtraj.__all__, name
+    assert qtraj.AerBackend is qtraj.quantum.samplers.AerBackend
+    assert qtraj.problem_cost.__annotations__["return"] in ("QuantizedCost", qtraj.QuantizedCost)
+    for module, name in [(qtraj.quantum.samplers, "available_memory_bytes"),
+                         (qtraj.reproduce.compute, "compute_resources"), (qtraj.methods, "method_names")]:
+        assert not hasattr(module, name), f"{module.__name__}.{name}"
+    assert qtraj.optimization.DurrHoyerOptimizer.__module__ == "qtraj.optimization"
+
+
+def test_the_quantum_defaults_are_one_constant_each():
+    """The literal 1.34 and the default max_value_bits=7 are written once (qtraj.quantum.constants)."""
+    lam, bits = [], []
+    for path in SRC.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Constant) and type(node.value) is float and node.value == 1.34:
+                lam.append(f"{path.name}:{node.lineno}")
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                a = node.args
+                pairs = list(zip(a.args[len(a.args) - len(a.defaults):], a.defaults, strict=True))
+                pairs += [(k, d) for k, d in zip(a.kwonlyargs, a.kw_defaults, strict=True) if d is not None]
+                bits += [f"{path.name}:{node.name}" for k, d in pairs
+                         if k.arg == "max_value_bits" and isinstance(d, ast.Constant) and d.value == 7]
+    assert lam == ["constants.py:12"] or (len(lam) == 1 and lam[0].startswith("constants.py")), lam
+    assert bits == []
+    from qtraj.quantum import constants
+
+    assert constants.DEFAULT_LAMBDA == 1.34 and constants.DEFAULT_MAX_VALUE_BITS == 7

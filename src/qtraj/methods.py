@@ -25,10 +25,11 @@ from ._validation import ArgumentTypeError
 from .classical import dynamic_programming, exhaustive, hybrid, random_search
 from .problems.base import CAPABILITIES, Problem
 from .problems.registry import get_problem
+from .quantum.constants import DEFAULT_LAMBDA, DEFAULT_MAX_VALUE_BITS
 from .quantum.minimum_finding import durr_hoyer, quantum_hybrid, quantum_random
 from .result import SearchResult
 
-__all__ = ["Option", "Method", "METHODS", "solve", "method_names"]
+__all__ = ["Option", "Method", "METHODS", "AUTO", "choose_method", "solve"]
 
 #: the value kinds an option may have (how the command line parses it)
 KINDS = ("int", "float", "str", "bool", "floats")
@@ -116,9 +117,10 @@ _BACKEND = _opt("backend", "str", "quantum backend: aer (gate-level on AerSimula
                 "generic (a device-like target: Qiskit's GenericBackendV2, routed ISA circuits, noiseless) or auto "
                 "(Aer when the circuit has <= 19 qubits, else ideal), or fake_NAME (an IBM calibrated fake device: "
                 "routed, with its noise; the 'devices' extra); the API also takes any Qiskit BackendV2 or BaseSamplerV2")
-_LAM = _opt("lam", "float", "Dürr–Høyer's growth factor lambda (> 1; default 1.34)")
+_LAM = _opt("lam", "float", f"Dürr–Høyer's growth factor lambda (> 1; default {DEFAULT_LAMBDA})")
 _RESOLUTION = _opt("resolution", "float", "cost units per integer step of the oracle (default: automatic)")
-_VALUE_BITS = _opt("max_value_bits", "int", "the most value-register bits of the automatic resolution")
+_VALUE_BITS = _opt("max_value_bits", "int", "the most value-register bits of the automatic resolution "
+                   f"(default {DEFAULT_MAX_VALUE_BITS})")
 _BUDGET = _opt("budget", "str", "Grover rotations before stopping: a number, or 'K sqrt(N)' "
                "(default 22.5 sqrt(N) + 1.4 log2(N)^2)")
 _MEMORY = _opt("max_memory_bytes", "int", "refuse circuits whose statevector needs more memory (bytes)")
@@ -182,19 +184,57 @@ _WITH_POLISH: tuple[Method, ...] = tuple(dataclasses.replace(m, options=(*m.opti
 METHODS: Mapping[str, Method] = MappingProxyType({m.name: m for m in _WITH_POLISH})
 
 
-def method_names() -> list[str]:
-    """The method names, in the table's order."""
-    return list(METHODS)
+#: the method name that lets :func:`choose_method` pick one (the default of :func:`solve` and ``qtraj solve``)
+AUTO = "auto"
+#: ``auto`` takes the exhaustive search when it is estimated to take at most this many seconds
+AUTO_EXHAUSTIVE_SECONDS = 2.0
 
 
-def solve(problem: Problem | str, method: str = "exhaustive", **options: Any) -> SearchResult:
+def _chain_separable(problem: Problem) -> bool:
+    """Whether the problem's separable terms are all on one variable or on neighbours ``(k, k+1)`` (dp's case)."""
+    if not problem.supports("separable"):
+        return False
+    sep = problem.separable_terms()
+    return sep is not None and all(len(t.variables) == 1 or (len(t.variables) == 2 and t.variables[1] == t.variables[0] + 1)
+                                   for t in sep[1])
+
+
+def choose_method(problem: Problem) -> tuple[str, str]:
+    """The method ``auto`` runs on ``problem``, and why: ``(name, reason)``.
+
+    In order: ``exhaustive`` when its estimate (N over the family's ``exhaustive_rate``) is
+    at most :data:`AUTO_EXHAUSTIVE_SECONDS`; ``dp`` for a chain-separable cost (exact, its
+    tables grow with the levels, not with N); ``exact`` or ``branch-and-bound`` when the
+    family declares its own exact search; else ``exhaustive`` (which refuses, with its
+    estimate, a search over its time limit). Every choice finds the grid's global minimum.
+
+    >>> choose_method(get_problem("pwl-20"))[0], choose_method(get_problem("paper-moon"))[0]
+    ('dp', 'exact')
+    """
+    from ._limits import fmt_seconds, seconds_for
+
+    est = seconds_for(problem.space.size, problem.exhaustive_rate)
+    if est <= AUTO_EXHAUSTIVE_SECONDS:
+        return "exhaustive", f"every state, {fmt_seconds(est)} by the estimate"
+    if _chain_separable(problem):
+        return "dp", "a chain-separable cost: dynamic programming is exact"
+    if problem.supports("exact"):
+        return "exact", "the family's own exact search"
+    if problem.supports("branch-and-bound"):
+        return "branch-and-bound", f"certified branch and bound (exhaustive: {fmt_seconds(est)})"
+    return "exhaustive", f"every state, {fmt_seconds(est)} by the estimate"
+
+
+def solve(problem: Problem | str, method: str = AUTO, **options: Any) -> SearchResult:
     """Solve ``problem`` (a :class:`~qtraj.problems.Problem` or a preset name) with ``method``.
 
-    Methods (see :data:`METHODS`): ``exhaustive`` (I), ``random`` (II), ``hybrid`` (III),
+    Methods (see :data:`METHODS`): ``auto`` (the default: :func:`choose_method` picks an exact
+    method from the problem's capabilities and size; ``info["method_auto"]`` says why), ``exhaustive`` (I), ``random`` (II), ``hybrid`` (III),
     ``durr-hoyer`` (IV), ``quantum-random`` (V), ``quantum-hybrid`` (VI), ``dp``
     (separable problems), ``exact`` and ``branch-and-bound`` (where the family has one).
     Options are the method's (:attr:`Method.options`); an option the method does not
-    declare raises ``TypeError`` naming the accepted ones. ``polish=True`` (every method)
+    declare raises ``TypeError`` naming the accepted ones. ``seed=`` is ``rng=`` for every random
+    method (an int or a ``numpy.random.Generator``; both given: ``ValueError``). ``polish=True`` (every method)
     polishes the best grid state afterwards with a bounded local method
     (:func:`qtraj.polish.polish_result`): ``x``/``fun`` are then the polished, off-grid
     values and ``x_grid``/``fun_grid`` the grid optimum.
@@ -203,13 +243,30 @@ def solve(problem: Problem | str, method: str = "exhaustive", **options: Any) ->
         problem = get_problem(problem)
     if not isinstance(problem, Problem):
         raise TypeError(f"problem: expected a qtraj Problem or a preset name, got {type(problem).__name__}")
+    reason = None
+    if method == AUTO:
+        method, reason = choose_method(problem)
     try:
         m = METHODS[method]
     except (KeyError, TypeError):
-        raise ValueError(f"method: unknown {method!r}; choose from {', '.join(METHODS)}") from None
-    m.check(problem, options)
+        raise ValueError(f"method: unknown {method!r}; choose from {AUTO}, {', '.join(METHODS)}") from None
+    if "seed" in options and "rng" in m.option_names:  # seed= is rng= (SciPy's and Qiskit's name)
+        seed = options.pop("seed")
+        if seed is not None and options.get("rng") is not None:
+            raise ValueError(f"seed, rng: give one of them (they are the same), not both "
+                             f"(seed={seed!r}, rng={options['rng']!r})")
+        if seed is not None:
+            options["rng"] = seed
+    try:
+        m.check(problem, options)
+    except TypeError as exc:
+        if reason is None:
+            raise
+        raise TypeError(f"{exc} (method auto chose {method}: {reason}; name a method to use these options)") from None
     polish = bool(options.pop("polish", False) or False)
     result = m.func(problem, **options)
+    if reason is not None:
+        result = result.replace(info={**result.info, "method_auto": f"chose {method}: {reason}"})
     if polish:
         from .polish import polish_result
 
