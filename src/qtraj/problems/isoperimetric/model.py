@@ -99,10 +99,12 @@ from typing import Any
 
 import numpy as np
 from numpy.polynomial import Chebyshev, Polynomial
+from numpy.polynomial.chebyshev import chebder
 
 from ..._validation import check_int
 from ...result import SearchResult
 from ...space import SearchSpace
+from .._kernels import adaptive_cheb
 from .._quadrature import adaptive_gauss, gauss_legendre
 from ..base import PaperRecord, Problem
 from ._kernels import _bern_nonneg, _bern_scratch, _iso_range, _iso_rows, _iso_topk
@@ -245,6 +247,7 @@ class IsoperimetricLagrange(Problem):
     #: <= 4e-8 (paper-H, 18 nodes), <= 4e-11 (paper-G, 16 nodes)
     batch_rtol = 1e-7
     parallel_inside = True
+    has_gradient = True
 
     def __init__(
         self,
@@ -271,6 +274,8 @@ class IsoperimetricLagrange(Problem):
         self.quad_points = max(16, 2 * n + 8) if quad_points is None else check_int("quad_points", quad_points, 4)
         self.basis = _chebyshev_basis(full)
         self.dbasis = [b.deriv() for b in self.basis]
+        self._coef = np.array([b.coef for b in self.basis])  # (n, n + 1): p's series is v @ _coef
+        self._map = tuple(float(t) for t in self.basis[0].mapparms())
         lin = Chebyshev.identity(domain=[THETA_START, THETA_END], window=[-1, 1]) - THETA_START
         self.qbasis = [divmod(b, lin)[0] for b in self.basis]
         deg_q = n - 1
@@ -301,6 +306,7 @@ class IsoperimetricLagrange(Problem):
         self._Bk = np.ascontiguousarray(np.concatenate([PhiA, CX, CY, self._Bp], axis=1))
         self._const = self.spec.area_constant
         self._tables: tuple[np.ndarray, np.ndarray] | None = None
+        self._polish: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     # ------------------------------------------------------------------ set-up
     def _exact_gram(self) -> np.ndarray:
@@ -349,7 +355,25 @@ class IsoperimetricLagrange(Problem):
         return bernstein_nonnegative(beta, FEAS_TOL)
 
     def unscaled_length(self, values: Any, rtol: float = 1e-14) -> float:
-        """``L[p] = int sqrt(p^2 + p'^2)`` by adaptive Gauss-Legendre."""
+        """``L[p] = int sqrt(p^2 + p'^2)`` by adaptive Gauss-Legendre (compiled: the
+        finalists' re-evaluation; the same rules and tolerances as
+        :func:`~qtraj.problems._quadrature.adaptive_gauss`, which :meth:`_unscaled_length_numpy` uses)."""
+        v = self._one(values)
+        C = self._coef
+        pc = 0.0 * C[0]
+        for vk, ck in zip(v, C, strict=True):
+            pc = pc + vk * ck
+        off, scl = self._map
+        dc = np.ascontiguousarray(chebder(pc, 1, scl))
+        if dc.size == 0:
+            dc = np.zeros(1)
+        x16, w16 = gauss_legendre(16)
+        x32, w32 = gauss_legendre(32)
+        return float(adaptive_cheb(0, np.ascontiguousarray(pc), dc, off, scl, 0.0, 1.0, THETA_START, THETA_END,
+                                   rtol, 4000, x16, w16, x32, w32))
+
+    def _unscaled_length_numpy(self, values: Any, rtol: float = 1e-14) -> float:
+        """:meth:`unscaled_length` through numpy's Chebyshev objects (the reference of the tests)."""
         p = self.polynomial(values)
         dp = p.deriv()
 
@@ -447,6 +471,42 @@ class IsoperimetricLagrange(Problem):
             i = np.concatenate([i, extra])
             c = np.concatenate([c, np.full(extra.size, np.inf)])
         return i, c
+
+    def _polish_rule(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(w, Phi, DPhi)`` of the polish cost's Gauss-Legendre rule (``4 quad_points`` nodes:
+        near the optimum it agrees with the adaptive length to rounding; the batch rule's 1e-11
+        would move the polished state by more than the accurate cost can tell)."""
+        if self._polish is None:
+            t, wgl = gauss_legendre(4 * self.quad_points)
+            half = 0.5 * (THETA_END - THETA_START)
+            th = THETA_START + half * (t + 1.0)
+            self._polish = (wgl * half, np.array([b(th) for b in self.basis]), np.array([b(th) for b in self.dbasis]))
+        return self._polish
+
+    def cost_and_gradient(self, values: Any) -> tuple[float, np.ndarray]:
+        """``-A`` of one state by a fixed Gauss-Legendre rule and its exact gradient (polish's objective).
+
+        ``A = C I / L^2`` with ``I = v^T G v`` (exact Gram matrix) and ``L = sum_q w_q s_q``,
+        ``s = sqrt(p^2 + p'^2)``, ``p = v Phi``, ``p' = v DPhi`` at the rule's nodes:
+        ``dI/dv = 2 G v``, ``dL/dv = Phi (w p / s) + DPhi (w p' / s)``, so
+        ``d(-A)/dv = -C (dI/dv / L^2 - 2 I dL/dv / L^3)``. ``(+inf, 0)`` where ``r >= 0`` fails
+        (the certified test of :meth:`feasible`) or ``p = 0``."""
+        v = self._one(values)
+        if not self.feasible(v):
+            return math.inf, np.zeros_like(v)
+        w, Phi, DPhi = self._polish_rule()
+        p = v @ Phi
+        dp = v @ DPhi
+        sq = np.sqrt(p * p + dp * dp)
+        L = float(w @ sq)
+        if not L > 0:
+            return math.inf, np.zeros_like(v)
+        Gv = self._gram @ v
+        integral = float(v @ Gv)
+        ws = np.divide(w, sq, out=np.zeros_like(w), where=sq > 0)
+        dL = Phi @ (ws * p) + DPhi @ (ws * dp)
+        grad = -self._const * (2.0 * Gv / (L * L) - 2.0 * integral * dL / L**3)
+        return -self._const * integral / (L * L), np.asarray(grad, dtype=float)
 
     def accurate_cost(self, values: Any) -> float:
         v = self._one(values)
