@@ -463,7 +463,7 @@ class PiecewiseLinearBrachistochrone(_BrachistochroneBase):
     dynamic programming (:func:`qtraj.classical.dynamic_programming`).
     """
 
-    capabilities = frozenset({"separable", "reference", "figures"})
+    capabilities = frozenset({"separable", "reference", "figures", "arithmetic"})
 
     exhaustive_rate = 2e7
 
@@ -510,6 +510,14 @@ class PiecewiseLinearBrachistochrone(_BrachistochroneBase):
         if D == 1:  # both unary terms sit on variable 0
             terms = [Term((0,), terms[0].table + terms[1].table)]
         return 0.0, terms
+
+    def reversible_cost(self, **options: Any) -> Any:
+        """The segment times in fixed point as a reversible circuit (capability ``"arithmetic"``):
+        a :class:`~qtraj.problems.brachistochrone.arithmetic_pwl.PwlReversibleCost`; ``options``:
+        ``fraction_bits``, ``rtol``."""
+        from .arithmetic_pwl import PwlReversibleCost
+
+        return PwlReversibleCost(self, **options)
 
     def describe(self, values: Any) -> dict[str, Any]:
         v = np.asarray(values, dtype=float).reshape(1, -1)
