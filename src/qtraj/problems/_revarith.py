@@ -13,12 +13,13 @@ of small widths in ``tests/test_arithmetic_pwl.py``):
 
 * :meth:`RevBuilder.add`: ``b += a (mod 2^len(b))``, the ripple-carry adder of Cuccaro, Draper,
   Kutin, Moulton, *A new quantum ripple-carry addition circuit*, quant-ph/0410184 (2004):
-  ``2 n`` Toffolis, one carry ancilla; ``sub`` is its inverse.
+  ``2 n - 2`` Toffolis (the top bit by CNOTs), one carry ancilla; ``sub`` is its inverse.
 * :meth:`RevBuilder.add_const`: ``b += K`` under zero, one or two controls (the constant loaded
   into a scratch register by X/CX from the control, added, unloaded); trailing zero bits of
   ``K`` shorten the adder.
 * :meth:`RevBuilder.ctrl_add`: ``b += a`` if ``c`` (the addend ANDed into scratch, added, unANDed).
-* :meth:`RevBuilder.square`: ``t += a^2`` (schoolbook: ``a_i (a << i)`` per bit).
+* :meth:`RevBuilder.square`: ``t += a^2``; into a zero target ``sum_i a_i 4^i + sum_{i<j} a_i a_j
+  2^(i+j+1)``, each bit's row added on the window it can reach (about ``2 w^2`` Toffolis).
 * :meth:`RevBuilder.abs_`: two's complement ``x -> |x|`` in place (sign kept in the top qubit).
 * :meth:`RevBuilder.isqrt`: ``(x, 0) -> (x - r^2, r)``, ``r = floor(sqrt(x))``, the restoring
   digit-by-digit root (one trial subtraction and one controlled add-back per root bit, each on
@@ -38,6 +39,9 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
+
+#: flattened library gates: (name, params) -> [(target, controls, control values)]
+_LIBRARY: dict[tuple[str, tuple[int, ...]], list[tuple[int, tuple[int, ...], tuple[int, ...]]]] = {}
 
 __all__ = ["RevBuilder", "simulate_basis", "read_register", "circuit_ops", "bits_for"]
 
@@ -157,10 +161,14 @@ class RevBuilder:
             self.cx(z, x)
             self.cx(x, y)
 
+        # MAJ up to bit n-2 (a[n-2] then holds the carry into bit n-1), the top sum bit by CNOTs,
+        # UMA back down: 2n - 2 Toffolis (the carry out is not needed modulo 2^n)
         maj(c, b[0], aa[0])
-        for i in range(1, n):
+        for i in range(1, n - 1):
             maj(aa[i - 1], b[i], aa[i])
-        for i in range(n - 1, 0, -1):
+        self.cx(aa[n - 1], b[n - 1])
+        self.cx(aa[n - 2], b[n - 1])
+        for i in range(n - 2, 0, -1):
             uma(aa[i - 1], b[i], aa[i])
         uma(c, b[0], aa[0])
 
@@ -238,6 +246,22 @@ class RevBuilder:
         w = len(a)
         if zero_target and len(t) < 2 * w:
             raise ValueError("square: the target needs 2 len(a) qubits")
+        if zero_target:
+            # a^2 = sum_i a_i 4^i + sum_{i<j} a_i a_j 2^(i+j+1): step i adds a_i (1 + sum_{j>i} a_j 2^(j-i+1))
+            # at bit 2i; the partial sum lo^2 + 2 lo hi (lo = a mod 2^(i+1)) stays below 2^(w+i+2), so
+            # the step works on t[2i : w+i+2] only (about 2 w^2 Toffolis in all)
+            for i in range(w):
+                window = t[2 * i : min(w + i + 2, len(t))]
+                addend: list[int | None] = [a[i], None, *a[i + 1 :]]
+                tmp = self.scratch(len(addend))
+                m = self.mark()
+                self.cx(a[i], tmp[0])
+                for j in range(i + 1, w):
+                    self.ccx(a[j], a[i], tmp[j - i + 1])
+                m2 = self.mark()
+                self.add(window, [tmp[0], None, *tmp[2 : len(addend)]][: len(window)])
+                self.undo(m, m2)
+            return
         for i in range(w):
             window = t[i : i + w + 1] if zero_target else t[i:]
             if not window:
@@ -262,36 +286,52 @@ class RevBuilder:
             self.cx(s, q)
         self.add(low, [s], pad)
 
+    def library_gate(self, gate: Any, qubits: Sequence[int]) -> None:
+        """Append a gate of :mod:`qtraj.reversible` on ``qubits``, flattened to X/CX/CCX/MCX
+        (open controls conjugated by X); the flattening is cached per gate and widths."""
+        key = (gate.name, tuple(int(p) for p in gate.params))
+        prog = _LIBRARY.get(key)
+        if prog is None:
+            from qiskit import QuantumCircuit
+
+            from ..reversible import compile_permutation
+
+            qc = QuantumCircuit(gate.num_qubits)
+            qc.append(gate, list(range(gate.num_qubits)))
+            prog = [(t, tuple(c), tuple(v)) for c, v, t in compile_permutation(qc).ops]
+            _LIBRARY[key] = prog
+        if len(qubits) != gate.num_qubits:
+            raise ValueError(f"{gate.name}: needs {gate.num_qubits} qubits, got {len(qubits)}")
+        qs = list(qubits)
+        for t, ctrls, vals in prog:
+            neg = [qs[c] for c, v in zip(ctrls, vals, strict=True) if not v]
+            for q in neg:
+                self.x(q)
+            self.ops.append((qs[t], *(qs[c] for c in ctrls)))
+            for q in neg:
+                self.x(q)
+
     def isqrt(self, R: Sequence[int], r: Sequence[int]) -> None:
-        """``(R, r) = (x, 0) -> (x - s^2, s)`` with ``s = floor(sqrt(x))``; needs ``x < 2^(2 len(r))``
-        and ``len(R) >= 2 len(r) + 1`` (the top qubit of ``R`` is the trial's sign)."""
-        wr = len(r)
-        if len(R) < 2 * wr + 1:
+        """``(R, r) = (x, 0) -> (g, floor(sqrt(x)))``, ``g`` the last partial remainder (garbage);
+        needs ``x < 2^(2 len(r))`` and ``len(R) >= 2 len(r) + 1``: :class:`qtraj.reversible.SquareRoot`
+        (non-restoring, one ripple addition per root bit), its work from the scratch and the carry."""
+        from ..reversible import SquareRoot
+
+        w = len(r)
+        if len(R) < 2 * w + 1:
             raise ValueError("isqrt: the radicand register needs 2 len(root) + 1 qubits")
-        f = self._one("_flag")
-        for i in range(wr - 1, -1, -1):
-            self.x(r[i])
-            window = list(R[2 * i : min(2 * i + wr - i + 3, 2 * wr + 1)])
-            addend: list[int | None] = [r[i], None, *r[i + 1 :]]
-            self.sub(window, addend)
-            self.cx(window[-1], f)
-            self.ctrl_add(window, addend, f)
-            self.cx(f, r[i])
-            self.cx(r[i], f)
-            self.x(f)
+        self.library_gate(SquareRoot(w), [*R[: 2 * w + 1], *r, *self.scratch(w + 2), self._one("_carry")])
 
     def divide(self, R: Sequence[int], D: Sequence[int], q: Sequence[int]) -> None:
-        """``(R, D, q) = (N, D, 0) -> (N mod D, D, floor(N / D))``; needs ``N < D 2^len(q)`` and
-        ``len(R) >= len(q) + len(D) + 1``."""
+        """``(R, D, q) = (N, D, 0) -> (g, D, floor(N / D))``, ``g`` the last partial remainder; needs
+        ``1 <= D``, ``N < D 2^len(q)``, ``len(R) >= len(q) + len(D) + 1``: :class:`qtraj.reversible.Divide`
+        (non-restoring, one ripple addition per quotient bit)."""
+        from ..reversible import Divide
+
         wq, wd = len(q), len(D)
         if len(R) < wq + wd + 1:
             raise ValueError("divide: the dividend register needs len(q) + len(D) + 1 qubits")
-        for i in range(wq - 1, -1, -1):
-            window = list(R[i : i + wd + 2])
-            self.sub(window, list(D))
-            self.cx(window[-1], q[i])
-            self.ctrl_add(window, list(D), q[i])
-            self.x(q[i])
+        self.library_gate(Divide(wq, wd), [*R[: wq + wd + 1], *D, *q, *self.scratch(2), self._one("_carry")])
 
     def flag_interval(self, d: Sequence[int], lo: int, hi: int, f: int) -> None:
         """``f ^= [lo <= d <= hi]`` for the little-endian register ``d`` (one MCX per aligned block)."""

@@ -49,7 +49,8 @@ segment, ``T`` added into the cost register, and the block uncomputed. ``U`` lea
 workspace at ``|0>``: ``|d>|0>|0>|0> -> |d>|cost(d)>|valid(d)>|0>`` (the cost register of an
 invalid state holds the same arithmetic on its garbage depths). Qubits: index, cost, valid,
 then the workspace in the order it is used (depth radicands and roots, ``den``, ``Delta``,
-``Delta^2 + X2``, ``l``, dividend, quotient, scratch and padding).
+``Delta^2 + X2``, ``l``, dividend, quotient, scratch and padding). The roots and the division
+are :class:`qtraj.reversible.SquareRoot` and :class:`qtraj.reversible.Divide`.
 """
 
 from __future__ import annotations

@@ -234,8 +234,8 @@ class IsoperimetricLagrange(Problem):
         Gauss-Legendre nodes of the batch cost (default ``max(16, 2n + 8)``).
     """
 
-    #: certified branch and bound, the semicircle, figures (see :class:`~qtraj.problems.base.Problem`)
-    capabilities = frozenset({"branch-and-bound", "reference", "figures"})
+    #: certified branch and bound, the semicircle, figures, the cost as a reversible circuit (see :class:`~qtraj.problems.base.Problem`)
+    capabilities = frozenset({"branch-and-bound", "reference", "figures", "arithmetic"})
     objective_name = "area"
     maximize = True
     #: states/s of the top-k kernel on 2 cores (paper-H: ~1e8 per core uncontended; conservative)
@@ -455,6 +455,14 @@ class IsoperimetricLagrange(Problem):
         if not L > 0:
             return math.inf
         return -self._const * self.unscaled_area_integral(v) / (L * L)
+
+    def reversible_cost(self, **options: Any) -> Any:
+        """The cost in fixed point as a reversible circuit (capability ``"arithmetic"``): an
+        :class:`~qtraj.problems.isoperimetric.arithmetic.IsoReversibleCost`; ``options``:
+        ``fraction_bits``, ``rtol``, ``pieces``."""
+        from .arithmetic import IsoReversibleCost
+
+        return IsoReversibleCost(self, **options)
 
     # ------------------------------------------------------ optional capabilities
     def branch_and_bound(self, **options: Any) -> SearchResult:
