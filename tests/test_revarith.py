@@ -130,7 +130,8 @@ def test_flag_interval(m: int) -> None:
 
 
 def test_simulator_against_statevector() -> None:
-    """The bit-sliced simulator and a statevector agree on a circuit of every gate kind (MCX included)."""
+    """The bit-sliced simulator and a statevector agree on a circuit of every gate kind (a 3-control X
+    included, as its CCX ladder)."""
     b = RevBuilder()
     R, r, A = b.reg("R", 3), b.reg("r", 1), b.reg("a", 2)
     b.isqrt(R, r)
@@ -139,7 +140,7 @@ def test_simulator_against_statevector() -> None:
     b.mcx([R[0], R[1], A[1]], r[0])
     qc = b.circuit([("R", 3), ("r", 1), ("a", 2)], "t")
     n = qc.num_qubits
-    assert n <= 14 and set(qc.count_ops()) == {"x", "cx", "ccx", "mcx"}
+    assert n <= 14 and set(qc.count_ops()) == {"x", "cx", "ccx"}
     inputs = [x | (a << 4) for x in range(4) for a in range(4)]  # R < 4 (the root's domain), every a
     inp: dict[int, int] = {}
     for s, code in enumerate(inputs):
@@ -153,6 +154,21 @@ def test_simulator_against_statevector() -> None:
         k = int(np.argmax(probs))
         assert probs[k] == pytest.approx(1.0)
         assert k == sum(((st[q] >> s) & 1) << q for q in range(n))
+
+
+@pytest.mark.parametrize("k", [0, 1, 2, 3, 4, 5])
+def test_mcx_ladder(k: int) -> None:
+    b = RevBuilder()
+    c, t = b.reg("c", k), b.reg("t", 1)
+    b.mcx(c, t[0])
+    b.mcx_pattern(c, 0b10110 & ((1 << k) - 1), t[0])  # and an open-control pattern on top
+    assert all(len(op) <= 3 for op in b.ops)
+    st = _run(b, [(c, list(range(1 << k)))])
+    pat = 0b10110 & ((1 << k) - 1)
+    for s in range(1 << k):
+        assert read_register(st, t, s) == int(s == (1 << k) - 1) ^ int(s == pat)
+    assert _clean(b, st, [c, t])
+    assert b.counts()["toffolis"] == 2 * (max(2 * k - 3, 0) if k >= 3 else (1 if k == 2 else 0))
 
 
 def test_circuit_ops_refuses_other_gates() -> None:

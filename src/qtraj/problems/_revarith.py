@@ -3,8 +3,10 @@ basis-state simulator.
 
 Written for the piecewise-linear brachistochrone and the isoperimetric family
 (``brachistochrone/arithmetic_pwl.py``, ``isoperimetric/arithmetic.py``) before the shared gate
-library of :mod:`qtraj.reversible` existed; every block is made of X, CX, CCX and
-multi-controlled X only, so the circuit is a permutation of basis states.
+library of :mod:`qtraj.reversible` existed (its square root and division are used here);
+every block is made of X, CX and CCX only (a multi-controlled X is a CCX ladder through clean
+ancillas), so the circuit is a permutation of basis states that any simulator or transpiler
+takes as it is.
 
 :class:`RevBuilder` records gates as tuples ``(target, *controls)`` on integer qubit
 positions (fast to build, count and simulate) and turns them into a ``QuantumCircuit`` at the
@@ -66,6 +68,7 @@ class RevBuilder:
         self._carry: int | None = None
         self._flag: int | None = None
         self._and: int | None = None
+        self._ladder: Reg = []
 
     # ---------------------------------------------------------------- registers
     def reg(self, name: str, size: int) -> Reg:
@@ -105,7 +108,25 @@ class RevBuilder:
         self.ops.append((t, a, b))
 
     def mcx(self, controls: Sequence[int], t: int) -> None:
-        self.ops.append((t, *controls))
+        """Flip ``t`` where every control is 1: CX, CCX, or for ``k >= 3`` controls a CCX ladder
+        through ``k - 2`` clean ancillas (``2k - 3`` Toffolis; the ancillas back to |0>), so the
+        circuit holds X, CX and CCX only."""
+        k = len(controls)
+        if k == 0:
+            self.x(t)
+        elif k <= 2:
+            self.ops.append((t, *controls))
+        else:
+            if len(self._ladder) < k - 2:
+                self._ladder += self.reg(f"ladder{len(self._ladder)}", k - 2 - len(self._ladder))
+            anc = self._ladder[: k - 2]
+            m = self.mark()
+            self.ccx(controls[0], controls[1], anc[0])
+            for i in range(2, k - 1):
+                self.ccx(controls[i], anc[i - 2], anc[i - 1])
+            m2 = self.mark()
+            self.ccx(controls[k - 1], anc[k - 3], t)
+            self.undo(m, m2)
 
     def mark(self) -> int:
         return len(self.ops)
@@ -120,10 +141,7 @@ class RevBuilder:
         neg = [q for i, q in enumerate(controls) if not (pattern >> i) & 1]
         for q in neg:
             self.x(q)
-        if controls:
-            self.mcx(list(controls), t)
-        else:
-            self.x(t)
+        self.mcx(list(controls), t)
         for q in neg:
             self.x(q)
 
@@ -347,8 +365,8 @@ class RevBuilder:
 
     # ------------------------------------------------------------------ output
     def counts(self) -> dict[str, int]:
-        """Gates by kind: ``x``, ``cx``, ``ccx``, ``mcx`` (and ``toffolis``: CCX plus ``2k - 3`` per MCX
-        with ``k`` controls, the usual ladder with borrowed ancillas)."""
+        """Gates by kind: ``x``, ``cx``, ``ccx`` (``mcx``: none, :meth:`mcx` emits CCX ladders),
+        ``toffolis`` (= ``ccx``) and ``qubits``."""
         c = {"x": 0, "cx": 0, "ccx": 0, "mcx": 0, "mcx_toffolis": 0}
         for op in self.ops:
             k = len(op) - 1
