@@ -50,6 +50,31 @@ def test_add_and_sub(na: int, nb: int) -> None:
         assert _clean(b, st, [A, B])
 
 
+@pytest.mark.parametrize(("nx", "ny"), [(1, 1), (2, 2), (3, 3), (4, 2)])
+def test_sign_of_sum(nx: int, ny: int) -> None:
+    pairs = list(itertools.product(range(1 << nx), range(1 << ny)))
+    b = RevBuilder()
+    X, Y, f = b.reg("x", nx), b.reg("y", ny), b.reg("f", 1)
+    b.sign_of_sum(X, Y, f[0])
+    st = _run(b, [(X, [p[0] for p in pairs]), (Y, [p[1] for p in pairs])])
+    for s, (x, y) in enumerate(pairs):
+        top = (((x + y) % (1 << nx)) >> (nx - 1)) & 1
+        assert (read_register(st, f, s), read_register(st, X, s), read_register(st, Y, s)) == (top, x, y)
+    assert _clean(b, st, [X, Y, f])
+
+
+@pytest.mark.parametrize(("nx", "ny"), [(1, 1), (3, 3), (4, 2), (3, 1)])
+def test_compare_ge(nx: int, ny: int) -> None:
+    pairs = list(itertools.product(range(1 << nx), range(1 << ny)))
+    b = RevBuilder()
+    X, Y, f = b.reg("x", nx), b.reg("y", ny), b.reg("f", 1)
+    b.compare_ge(X, Y, f[0])
+    st = _run(b, [(X, [p[0] for p in pairs]), (Y, [p[1] for p in pairs])])
+    for s, (x, y) in enumerate(pairs):
+        assert (read_register(st, f, s), read_register(st, X, s), read_register(st, Y, s)) == (int(x >= y), x, y)
+    assert _clean(b, st, [X, Y, f])
+
+
 @pytest.mark.parametrize("nc", [0, 1, 2])
 def test_add_const_under_controls(nc: int) -> None:
     pairs = list(itertools.product(range(1 << nc), range(16)))

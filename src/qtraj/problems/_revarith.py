@@ -20,6 +20,8 @@ of small widths in ``tests/test_arithmetic_pwl.py``):
   into a scratch register by X/CX from the control, added, unloaded); trailing zero bits of
   ``K`` shorten the adder.
 * :meth:`RevBuilder.ctrl_add`: ``b += a`` if ``c`` (the addend ANDed into scratch, added, unANDed).
+* :meth:`RevBuilder.compare_ge`: ``f ^= [x >= y]`` (the carry chain of ``x + ~y + 1``, undone);
+  :meth:`RevBuilder.sign_of_sum`: ``f ^=`` the top bit of ``x + a`` (the carry chain, undone).
 * :meth:`RevBuilder.square`: ``t += a^2``; into a zero target ``sum_i a_i 4^i + sum_{i<j} a_i a_j
   2^(i+j+1)``, each bit's row added on the window it can reach (about ``2 w^2`` Toffolis).
 * :meth:`RevBuilder.abs_`: two's complement ``x -> |x|`` in place (sign kept in the top qubit).
@@ -164,19 +166,26 @@ class RevBuilder:
         if n == 0:
             return
         aa = self._fill(a, n, pad)
+        zero = {q for i, q in enumerate(aa) if i >= len(a) or a[i] is None}  # padding: |0> on entry
         if n == 1:
-            self.cx(aa[0], b[0])
+            if aa[0] not in zero:
+                self.cx(aa[0], b[0])
             return
         c = self._one("_carry")
 
+        # where z is padding it is |0> before MAJ's Toffoli and again after UMA's, so the CNOTs it
+        # controls there are identities and are left out (fewer gates; no cancellation cascades
+        # for a transpiler to chase)
         def maj(x: int, y: int, z: int) -> None:
-            self.cx(z, y)
-            self.cx(z, x)
+            if z not in zero:
+                self.cx(z, y)
+                self.cx(z, x)
             self.ccx(x, y, z)
 
         def uma(x: int, y: int, z: int) -> None:
             self.ccx(x, y, z)
-            self.cx(z, x)
+            if z not in zero:
+                self.cx(z, x)
             self.cx(x, y)
 
         # MAJ up to bit n-2 (a[n-2] then holds the carry into bit n-1), the top sum bit by CNOTs,
@@ -184,11 +193,59 @@ class RevBuilder:
         maj(c, b[0], aa[0])
         for i in range(1, n - 1):
             maj(aa[i - 1], b[i], aa[i])
-        self.cx(aa[n - 1], b[n - 1])
+        if aa[n - 1] not in zero:
+            self.cx(aa[n - 1], b[n - 1])
         self.cx(aa[n - 2], b[n - 1])
         for i in range(n - 2, 0, -1):
             uma(aa[i - 1], b[i], aa[i])
         uma(c, b[0], aa[0])
+
+    def compare_ge(self, x: Sequence[int], y: Sequence[int], flag: int) -> None:
+        """``flag ^= [x >= y]`` for unsigned ``x`` and ``y`` (``len(y) <= len(x)``), both unchanged:
+        the carry out of ``x + ~y + 1`` by Cuccaro's MAJ chain, copied, and the chain undone
+        (``2 len(x)`` Toffolis)."""
+        n = len(x)
+        yy = self._fill(list(y), n)
+        c = self._one("_carry")
+        m = self.mark()
+        for q in (*yy, c):
+            self.x(q)
+
+        def maj(u: int, v: int, w: int) -> None:
+            self.cx(w, v)
+            self.cx(w, u)
+            self.ccx(u, v, w)
+
+        maj(c, x[0], yy[0])
+        for i in range(1, n):
+            maj(yy[i - 1], x[i], yy[i])
+        m2 = self.mark()
+        self.cx(yy[n - 1], flag)
+        self.undo(m, m2)
+
+    def sign_of_sum(self, x: Sequence[int], a: Sequence[int | None], flag: int) -> None:
+        """``flag ^= top bit of (x + a mod 2^len(x))``, ``x`` and ``a`` unchanged (``a`` zero-extended):
+        ``x_top ^ a_top ^ carry``, the carry into the top bit by the MAJ chain, which is then undone
+        (``2 len(x) - 2`` Toffolis; a full addition and its uncomputation would cost twice that)."""
+        n = len(x)
+        aa = self._fill(a, n)
+        if n > 1:
+            c = self._one("_carry")
+            m = self.mark()
+
+            def maj(u: int, v: int, w: int) -> None:
+                self.cx(w, v)
+                self.cx(w, u)
+                self.ccx(u, v, w)
+
+            maj(c, x[0], aa[0])
+            for i in range(1, n - 1):
+                maj(aa[i - 1], x[i], aa[i])
+            m2 = self.mark()
+            self.cx(aa[n - 2], flag)
+            self.undo(m, m2)
+        self.cx(x[n - 1], flag)
+        self.cx(aa[n - 1], flag)
 
     def sub(self, b: Sequence[int], a: Sequence[int | None]) -> None:
         """``b -= a (mod 2^len(b))``: the adder's gates in reverse."""

@@ -24,7 +24,7 @@ unsigned number that *increases* with the cost: ``cost_of_int(c) = -(l^2/2) (2^W
 and ``c < threshold_int(y)`` exactly where that cost is below ``y``. ``W = f + 1``: the
 quotient holds ``I/L^2 < 2`` (:data:`RATIO_CAP`); a feasible curve has ``I/L^2 <= 1/pi`` (the
 semicircle), so a larger quotient is an absurd length estimate, and the circuit tests
-``Iint 2^(2f) < L2 2^W`` (one trial subtraction) and clears ``valid`` where it fails.
+``Iint 2^(2f) < L2 2^W`` (one comparator) and clears ``valid`` where it fails.
 
 **Fraction bits** (``fraction_bits=`` overrides): the smallest ``f`` whose a-priori bound of
 ``|cost_of_int(emulate(d)) - cost(d)|`` over every valid ``d`` (the constants' rounding,
@@ -324,12 +324,10 @@ class IsoReversibleCost:
         for j in range(self.wI):
             B.cx(Iint[j], rem[2 * f + j])
         quo = B.reg("quotient", self.wq)
-        # fits = [N < L2 2^W]: the sign of N - L2 2^W (one trial subtraction, undone)
+        # fits = [N < L2 2^W] = not [floor(N / 2^W) >= L2] (a comparator)
         fits = B.reg("fits", 1)[0]
-        top = rem[self.wq :]
-        B.sub(top, L2)
-        B.cx(top[-1], fits)
-        B.add(top, L2)
+        B.compare_ge(rem[self.wq :], L2, fits)
+        B.x(fits)
         B.divide(rem, L2, quo)
         for j in range(self.wq):
             B.cx(quo[j], cost[j])
@@ -338,14 +336,28 @@ class IsoReversibleCost:
         flags = B.reg("neg", len(self.bern))
         breg = B.reg("beta", self.wbeta)
         m0 = B.mark()
+        last = len(self.bern) - 1
         for t, (cs, mg) in enumerate(self.bern):
+            terms = [(i, c % (1 << self.wbeta)) for i, c in enumerate(cs) if c % (1 << self.wbeta)]
             s0 = B.mark()
             B.load_const(breg, (-mg) % (1 << self.wbeta))
-            for i, c in enumerate(cs):
+            for i, c in terms[:-1]:
                 B.add_const(breg, c, (idx[i],))
             s1 = B.mark()
-            B.cx(breg[-1], flags[t])
-            B.undo(s0, s1)
+            if terms:  # the last term only as far as the sign needs it
+                i, c = terms[-1]
+                tmp = B.scratch(self.wbeta)
+                for j in range(self.wbeta):
+                    if (c >> j) & 1:
+                        B.cx(idx[i], tmp[j])
+                B.sign_of_sum(breg, tmp, flags[t])
+                for j in range(self.wbeta):
+                    if (c >> j) & 1:
+                        B.cx(idx[i], tmp[j])
+            else:
+                B.cx(breg[-1], flags[t])
+            if t < last:  # the last coefficient stays loaded: the block's undo below unloads it
+                B.undo(s0, s1)
         m1 = B.mark()
         for q in flags:
             B.x(q)
