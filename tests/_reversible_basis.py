@@ -18,7 +18,8 @@ def run_all_states(rc: Any, *, exported: bool = True) -> tuple[list[tuple[int, .
     """``(states, registers, final, num_qubits)``: every digit vector, the circuit's registers by
     name (qubit positions), and the bit-sliced final state. ``exported``: run the gates read back
     from ``compute()``'s ``QuantumCircuit`` (else the builder's gate list, which one test per
-    family proves equal to it: building a circuit of 10^5 gates takes seconds)."""
+    family proves equal to it: building a circuit of 10^5 gates takes seconds). Also checks that
+    the inverse (the gates reversed) takes every state back (the oracle's uncomputation)."""
     if exported:
         qc = rc.compute()
         ops, nq = circuit_ops(qc), qc.num_qubits
@@ -38,6 +39,8 @@ def run_all_states(rc: Any, *, exported: bool = True) -> tuple[list[tuple[int, .
             inp[off + j] = v
         off += m
     final = simulate_basis(ops, nq, inp, len(states))
+    back = simulate_basis(list(reversed(ops)), nq, dict(enumerate(final)), len(states))
+    assert back == [inp.get(q, 0) for q in range(nq)], "U^dagger U is not the identity"
     return states, regs, final, nq
 
 

@@ -48,7 +48,7 @@ def _check_every_state(p, rc, exported):
         g = rc.garbage(d)
         for name in ("Lint", "Iint", "L2", "quotient"):
             assert read_register(final, regs[name], s) == g[name]
-    garbage = {q for name in ("Lint", "Iint", "L2", "dividend", "quotient", "fits") for q in regs[name]}
+    garbage = {q for name in ("Lint", "Iint", "L2", "dividend", "quotient", "fits", "neg", "beta") for q in regs[name]}
     assert all(final[q] == 0 for q in range(ni + rc.word_bits + 1, nq) if q not in garbage)
     return n_valid, unmarked
 

@@ -1,8 +1,9 @@
 """The piecewise-linear brachistochrone's reversible cost (qtraj.problems.brachistochrone.arithmetic_pwl).
 
 The circuit ``compute()`` is run on every index basis state of small instances: it must write
-``emulate(d)`` into the cost register and the valid flag, leave the index unchanged and the
-whole workspace at |0>. The emulation is held to the float cost (``segment_time``) within the
+``emulate(d)`` into the cost register and the valid flag, leave the index unchanged, every
+work qubit outside the last segment's registers at |0>, and its inverse must take every state
+back. The emulation is held to the float cost (``segment_time``) within the
 stated a-priori bound, and its valid flag to the float feasibility exactly.
 """
 
@@ -53,7 +54,9 @@ def _check_every_state(p, rc, exported):
             assert read_register(final, regs["cost"], s) == e
             assert abs(rc.cost_of_int(e) - fc[s]) <= rc.error_bound + 1e-12 * fc[s]
     assert 0 < n_valid < len(states)
-    assert all(final[q] == 0 for q in range(ni + rc.word_bits + 1, nq))  # the whole workspace
+    seg = {q for name in ("rad_a", "rad_b", "root_a", "root_b", "den", "delta", "lsq", "l", "dividend", "t")
+           for q in regs[name]}  # the last segment's workspace: U^dagger uncomputes it
+    assert all(final[q] == 0 for q in range(ni + rc.word_bits + 1, nq) if q not in seg)
 
 
 def test_exported_circuit_on_every_basis_state(small):
@@ -152,7 +155,9 @@ def test_negative_depths_are_infeasible_and_never_valid():
         if e is not None:
             assert read_register(final, regs["cost"], s) == e
             assert abs(rc.cost_of_int(e) - fc[s]) <= rc.error_bound + 1e-12 * fc[s]
-    assert all(final[q] == 0 for q in range(sum(rc.index_bits) + rc.word_bits + 1, nq))
+    seg = {q for name in ("rad_a", "rad_b", "root_a", "root_b", "den", "delta", "lsq", "l", "dividend", "t")
+           for q in regs[name]}
+    assert all(final[q] == 0 for q in range(sum(rc.index_bits) + rc.word_bits + 1, nq) if q not in seg)
 
 
 def test_refusals():

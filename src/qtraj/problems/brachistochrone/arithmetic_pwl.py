@@ -45,9 +45,12 @@ the index bits: ``neg_k = [d_k in N_k]`` and ``zero_k = [d_k in Z_k]`` (``N_k``:
 
 **Circuit.** ``compute()``: the flags (MCX on aligned blocks of digits) into ``valid``,
 uncomputed; then per segment the block above computed in a workspace reused by every
-segment, ``T`` added into the cost register, and the block uncomputed. ``U`` leaves the whole
-workspace at ``|0>``: ``|d>|0>|0>|0> -> |d>|cost(d)>|valid(d)>|0>`` (the cost register of an
-invalid state holds the same arithmetic on its garbage depths). Qubits: index, cost, valid,
+segment, ``T`` added into the cost register, and the block uncomputed, except after the last
+segment: its workspace is the garbage ``g(d)`` that ``U^dagger`` uncomputes (uncomputing it in
+``U`` only for ``U^dagger`` to recompute it at once would double that block for nothing).
+``|d>|0>|0>|0> -> |d>|cost(d)>|valid(d)>|g(d)>``; every other work qubit (flags, scratch,
+carries, padding) is back to |0> (the cost register of an invalid state holds the same
+arithmetic on its garbage depths). Qubits: index, cost, valid,
 then the workspace in the order it is used (depth radicands and roots, ``den``, ``Delta``,
 ``Delta^2 + X2``, ``l``, dividend, quotient, scratch and padding). The roots and the division
 are :class:`qtraj.reversible.SquareRoot` and :class:`qtraj.reversible.Divide`.
@@ -392,7 +395,8 @@ class PwlReversibleCost:
             B.divide(rem, den, quo)
             s1 = B.mark()
             B.add(cost, quo, pad=rad[0][:0])
-            B.undo(s0, s1)
+            if i < len(segs) - 1:  # the last segment's workspace is left to U^dagger (no pair to cancel)
+                B.undo(s0, s1)
         self._builder = B
         self._registers = {name: (start, size) for name, start, size in B.registers}
         return B
@@ -422,7 +426,7 @@ class PwlReversibleCost:
             "cost_encoding": "cost = c_K 2^-f q, c_K = sqrt(2 s / g) (grid units), q the register",
             "grid_step": self.step,
             "feasibility": "exact: negative depths and segments with both depths zero, from the digits",
-            "workspace_after_compute": "all zero",
+            "workspace_after_compute": "the last segment's registers (rad_a .. t) hold its values; the rest zero",
             "segments": len(self.segs),
             "registers": {name: [start, size] for name, start, size in B.registers},
             "counts": B.counts(),

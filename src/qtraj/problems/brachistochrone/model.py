@@ -518,6 +518,11 @@ class PiecewiseLinearBrachistochrone(_BrachistochroneBase):
             terms = [Term((0,), terms[0].table + terms[1].table)]
         return 0.0, terms
 
+    def arithmetic_model(self) -> Any:
+        """No formula model: the circuit itself is built and counted (``reversible_cost().counts()``)."""
+        raise ValueError(f"{self.name}: the piecewise-linear brachistochrone's arithmetic oracle has no formula model; "
+                         "its circuit is built and counted: reversible_cost().counts()")
+
     def reversible_cost(self, **options: Any) -> Any:
         """The segment times in fixed point as a reversible circuit (capability ``"arithmetic"``):
         a :class:`~qtraj.problems.brachistochrone.arithmetic_pwl.PwlReversibleCost`; ``options``:

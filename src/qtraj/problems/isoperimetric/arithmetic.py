@@ -49,10 +49,11 @@ them. The all-zero state has every ``beta_int = -M_j < 0``: never valid.
 their absolute values, squares, the sum, the root, added into ``Lint``, and the node's
 workspace uncomputed; ``Iint`` by (doubly) controlled constant additions; ``Lint^2``; the
 overflow test into ``fits``; the division; the complement copied into ``cost``; the sign
-flags of the Bernstein coefficients and ``fits`` into ``valid`` (flags uncomputed).
-Workspace after ``compute()`` (the garbage ``g(d)``, :meth:`IsoReversibleCost.garbage`,
-uncomputed by ``U^dagger``): ``Lint``, ``Iint``, ``L2``, the division's last partial
-remainder, the quotient ``Aint`` and ``fits``; every other work qubit is 0. The root and
+flags of the Bernstein coefficients and ``fits`` into ``valid``. Workspace after ``compute()``
+(the garbage ``g(d)``, :meth:`IsoReversibleCost.garbage`, uncomputed by ``U^dagger``):
+``Lint``, ``Iint``, ``L2``, the division's last partial remainder, the quotient ``Aint``,
+``fits``, the sign flags ``neg`` and the last coefficient in ``beta``; every other work qubit
+is 0. (Nothing that ``U^dagger`` would recompute at once is uncomputed in ``U``.) The root and
 the division are :class:`qtraj.reversible.SquareRoot` and :class:`qtraj.reversible.Divide`.
 """
 
@@ -335,7 +336,6 @@ class IsoReversibleCost:
         # ---- feasibility: sign flags of the Bernstein coefficients -> valid (flags uncomputed)
         flags = B.reg("neg", len(self.bern))
         breg = B.reg("beta", self.wbeta)
-        m0 = B.mark()
         last = len(self.bern) - 1
         for t, (cs, mg) in enumerate(self.bern):
             terms = [(i, c % (1 << self.wbeta)) for i, c in enumerate(cs) if c % (1 << self.wbeta)]
@@ -356,15 +356,14 @@ class IsoReversibleCost:
                         B.cx(idx[i], tmp[j])
             else:
                 B.cx(breg[-1], flags[t])
-            if t < last:  # the last coefficient stays loaded: the block's undo below unloads it
+            if t < last:  # the last coefficient stays loaded (garbage, for U^dagger)
                 B.undo(s0, s1)
-        m1 = B.mark()
         for q in flags:
             B.x(q)
         B.mcx([*flags, fits], valid)
         for q in flags:
             B.x(q)
-        B.undo(m0, m1)
+        # the flags and the last coefficient stay: U^dagger uncomputes them (no pair to cancel)
         self._builder = B
         return B
 
@@ -395,7 +394,7 @@ class IsoReversibleCost:
                             "positive with a rounding margin; never marks an infeasible state, may leave feasible "
                             "states unmarked"),
             "pieces": self.pieces,
-            "workspace_after_compute": "Lint, Iint, L2, dividend (the last partial remainder), quotient, fits; the rest zero",
+            "workspace_after_compute": "Lint, Iint, L2, dividend (the last partial remainder), quotient, fits, neg, beta; the rest zero",
             "quadrature_nodes": self.Q,
             "registers": {name: [start, size] for name, start, size in B.registers},
             "counts": B.counts(),
