@@ -101,7 +101,8 @@ def branch_and_bound(
     area is missed. The bound ignores feasibility (safe: it only makes boxes look better).
 
     The incumbent starts as the best grid state nearest to a multiple of the semicircle
-    (or ``incumbent``, node values, if better); ``2**root_depth`` sub-boxes are searched in
+    (or ``incumbent``, the node values of a grid state, if better; values off the grid are
+    refused, since their area need not be attained by any grid state and would prune the optimum); ``2**root_depth`` sub-boxes are searched in
     parallel, each raising its own incumbent; with ``batches > 1`` they run in that many
     consecutive groups, each starting from the best incumbent so far, with a progress bar
     over the groups (``progress=True``, or None: when stderr is a terminal). States on one
@@ -145,7 +146,14 @@ def branch_and_bound(
     seed_vals = space.values_of_digits(seeds)
     sc = problem.cost_values(seed_vals)
     if incumbent is not None:
+        # a bound from a state off the grid could be better than every grid state and prune
+        # the grid's optimum: only a state of the grid (its cost is attained) may seed the bound
         iv = problem._one(incumbent)
+        try:
+            iv = space.values_of_digits(space.digits_of_values(iv[None, :]))[0]
+        except ValueError:
+            raise ValueError(f"incumbent: expected node values on the grid (a state of it, to within 1e-9), "
+                             f"got {', '.join(f'{v:.12g}' for v in iv)}") from None
         ic = problem.cost_values(iv[None, :])
         sc = np.concatenate([sc, ic])
     best_seed = float(np.min(sc))

@@ -112,21 +112,60 @@ def exact_search(problem: MoonLanding, strategy: str = "bisect", *, progress: bo
     result's method is ``"exact"``. Without a feasible state (the pruning is a proof, see the
     module docstring) ``success`` is False, ``fun`` is ``inf`` and the message is
     :data:`qtraj.result.NO_FEASIBLE_STATE` ("no feasible state exists on this grid"); ``x`` is
-    then the grid's first state.
+    then the grid's first state. A user's ``seed_tau`` that nothing beats proves nothing (it
+    may lie below the optimum): the search then runs again from the coarse sub-grid's
+    incumbent, a real state's touchdown time, and the message says so.
     """
     finalists, seed_tau = _check_options(strategy, progress, finalists, seed_tau)
     t0 = time.perf_counter()
     A2, D2 = _in_bounds(problem, 0)
     A3, D3 = _in_bounds(problem, 1)
     A4, D4 = _in_bounds(problem, 2)
-    par = problem._par
-    t4 = problem.switch_times[3]
-    mu = problem.physics.mu
     combos = _time_combos(problem)
+    user_seed = strategy == "certify" and seed_tau is not None and seed_tau != math.inf
     if strategy == "certify" and seed_tau is None:
         seed_tau = _coarse_seed(problem)
     kcode = STRATEGY_CODES[strategy]
     tb = float(seed_tau) * (1 + 1e-12) if strategy == "certify" and seed_tau is not None else math.inf  # only certify reads it
+    cands, solves = _search(problem, kcode, tb, combos, (A2, D2), (A3, D3), (A4, D4), finalists, progress)
+    message = ""
+    if user_seed and not cands:
+        # nothing beat the user's incumbent: it is below the grid's optimum (or no state is
+        # feasible), and a bound that pruned everything proves nothing. Search again from an
+        # incumbent that is a real state's touchdown time (an upper bound of the optimum).
+        coarse = _coarse_seed(problem)
+        cands, more = _search(problem, kcode, coarse * (1 + 1e-12), combos, (A2, D2), (A3, D3), (A4, D4),
+                              finalists, progress)
+        solves += more
+        message = (f"seed_tau {seed_tau:.12g} is below every feasible touchdown time: searched again from the "
+                   f"coarse sub-grid's incumbent {coarse:.12g}")
+        seed_tau = coarse
+    wall = time.perf_counter() - t0
+    cands.sort(key=lambda c: c[0])
+    cands = cands[:finalists]
+    N = problem.space.size
+    ndim = problem.space.ndim
+    digits = np.array([dig[:ndim] for _, dig in cands], dtype=np.int64).reshape(-1, ndim)
+    batch = [float(-problem.physics.mass_at_touchdown(tau)) for tau, _ in cands]
+    return from_finalists(
+        problem, "exact", batch, digits=digits, finalists=None, nfev=solves, wall_time_s=wall,
+        history=({"stage": "exact", "strategy": strategy, "time_combos": len(combos), "root_solves": solves},),
+        info={"N": N, "strategy": f"exact-{strategy}", "root_solves": solves,
+              "states_per_s": N / wall if wall > 0 else math.inf,
+              "seed_tau": seed_tau if strategy == "certify" else None},
+        message=message if cands else "",
+    )
+
+
+def _search(problem: MoonLanding, kcode: int, tb: float, combos: list[Any], c2: tuple[FloatArray, IntArray],
+            c3: tuple[FloatArray, IntArray], c4: tuple[FloatArray, IntArray], finalists: int,
+            progress: bool | None) -> tuple[list[_Candidate], int]:
+    """One pass of the kernel over the switching-time combinations, pruning with incumbent ``tb``:
+    the best candidates per ``a2`` (touchdown time and digits) and the number of root solves."""
+    (A2, D2), (A3, D3), (A4, D4) = c2, c3, c4
+    par = problem._par
+    t4 = problem.switch_times[3]
+    mu = problem.physics.mu
     cands: list[_Candidate] = []
     solves = 0
     bar = None
@@ -159,20 +198,7 @@ def exact_search(problem: MoonLanding, strategy: str = "bisect", *, progress: bo
     finally:
         if bar is not None:
             bar.close()
-    wall = time.perf_counter() - t0
-    cands.sort(key=lambda c: c[0])
-    cands = cands[:finalists]
-    N = problem.space.size
-    ndim = problem.space.ndim
-    digits = np.array([dig[:ndim] for _, dig in cands], dtype=np.int64).reshape(-1, ndim)
-    batch = [float(-problem.physics.mass_at_touchdown(tau)) for tau, _ in cands]
-    return from_finalists(
-        problem, "exact", batch, digits=digits, finalists=None, nfev=solves, wall_time_s=wall,
-        history=({"stage": "exact", "strategy": strategy, "time_combos": len(combos), "root_solves": solves},),
-        info={"N": N, "strategy": f"exact-{strategy}", "root_solves": solves,
-              "states_per_s": N / wall if wall > 0 else math.inf,
-              "seed_tau": seed_tau if strategy == "certify" else None},
-    )
+    return cands, solves
 
 
 def _time_combos(problem: MoonLanding) -> list[tuple[tuple[float, float, float], tuple[int, int, int]]]:
