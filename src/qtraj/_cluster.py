@@ -37,18 +37,45 @@ def is_client(obj: object) -> bool:
     return isinstance(obj, distributed.Client)
 
 
-@contextmanager
-def open_client(spec: str) -> Iterator[Any]:
-    """A Client for ``local:N`` (a LocalCluster of N worker processes, closed on exit) or ``tcp://HOST:PORT``."""
-    distributed = require_distributed()
+def max_local_workers() -> int:
+    """The most worker processes ``local:N`` starts: 4 per core, at least 8 (each worker is a
+    Python process with its own compiled kernels; more only queue for the same cores)."""
+    return max(8, 4 * (os.cpu_count() or 1))
+
+
+def parse_cluster_spec(spec: Any) -> tuple[str, int | str]:
+    """``("local", N)`` for ``local:N`` (1 <= N <= :func:`max_local_workers`) or ``("tcp", ADDRESS)``
+    for ``tcp://HOST:PORT`` (a port in 1..65535); anything else is a ``ValueError`` naming
+    ``--cluster`` (checked before any work, and before Dask is imported)."""
+    if not isinstance(spec, str):
+        raise ValueError(f"--cluster: expected local:N or tcp://HOST:PORT, got {spec!r}")
     spec = spec.strip()
     if spec.startswith("local:"):
-        try:
-            n = int(spec[len("local:"):])
-        except ValueError:
-            n = 0
-        if n < 1:
-            raise ValueError(f"--cluster: expected local:N with N >= 1 worker processes, got {spec!r}")
+        text = spec[len("local:"):]
+        n = int(text) if text.isdigit() else 0
+        if not 1 <= n <= max_local_workers():
+            raise ValueError(f"--cluster: expected local:N with 1 <= N <= {max_local_workers()} worker processes "
+                             f"(4 per core), got {spec!r}")
+        return "local", n
+    if spec.startswith("tls://"):
+        raise ValueError("--cluster: tls:// needs a TLS security configuration, which the command line does not take; "
+                         "use tcp://HOST:PORT, or the API with a dask Client of your own")
+    if spec.startswith("tcp://"):
+        host, _, port = spec[len("tcp://"):].rpartition(":")
+        if not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+            raise ValueError(f"--cluster: expected tcp://HOST:PORT with a port in 1..65535, got {spec!r}")
+        return "tcp", spec
+    raise ValueError(f"--cluster: expected local:N or tcp://HOST:PORT, got {spec!r}")
+
+
+@contextmanager
+def open_client(spec: str) -> Iterator[Any]:
+    """A Client for ``local:N`` (a LocalCluster of N worker processes, closed on exit) or ``tcp://HOST:PORT``
+    (see :func:`parse_cluster_spec`). A scheduler that cannot be reached is an ``OSError``."""
+    kind, arg = parse_cluster_spec(spec)
+    distributed = require_distributed()
+    if kind == "local":
+        n = int(arg)
         # one Dask thread per worker; the compiled kernels share the cores among the workers
         threads = str(max(1, (os.cpu_count() or 1) // n))
         env = {"NUMBA_NUM_THREADS": threads, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -59,11 +86,14 @@ def open_client(spec: str) -> Iterator[Any]:
                 yield client
         finally:
             cluster.close()
-    elif spec.startswith("tcp://") or spec.startswith("tls://"):
-        with distributed.Client(spec) as client:
-            yield client
     else:
-        raise ValueError(f"--cluster: expected local:N or tcp://HOST:PORT, got {spec!r}")
+        try:
+            client = distributed.Client(str(arg), timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise OSError(f"--cluster: cannot reach the scheduler at {arg} ({type(exc).__name__}: "
+                          f"{str(exc).splitlines()[0] if str(exc) else 'no answer'})") from None
+        with client:
+            yield client
 
 
 def map_in_order(client: Any, fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]], *,

@@ -18,7 +18,7 @@ import os
 from functools import cache
 from typing import Any
 
-__all__ = ["SizeLimitError", "CircuitTooLarge", "MAX_LEVELS", "MAX_LAGRANGE_NODES", "fmt_levels", "fmt_seconds", "memory_budget", "check_memory", "seconds_for", "fmt_bytes", "fmt_count"]
+__all__ = ["SizeLimitError", "CircuitTooLarge", "BYTES_PER_GATE", "check_circuit_size", "MAX_LEVELS", "MAX_LAGRANGE_NODES", "fmt_levels", "fmt_seconds", "memory_budget", "check_memory", "seconds_for", "fmt_bytes", "fmt_count"]
 
 
 class SizeLimitError(ValueError):
@@ -38,6 +38,9 @@ MAX_LEVELS = 1 << 24
 MAX_LAGRANGE_NODES = 40
 
 
+#: the smallest ``QTRAJ_MAX_MEMORY`` taken (below it every request is refused: a typo, such as 0.5 meant as GiB)
+MIN_MEMORY_BUDGET = 1 << 10
+
 _UNITS = {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}
 
 
@@ -49,8 +52,9 @@ def _parse_bytes(text: str) -> int:
         value = float(num) * _UNITS[unit]
     except ValueError:
         raise ValueError(f"QTRAJ_MAX_MEMORY: expected bytes such as 8G or 500M, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"QTRAJ_MAX_MEMORY: expected a positive size, got {text!r}")
+    if not (math.isfinite(value) and value >= MIN_MEMORY_BUDGET):
+        raise ValueError(f"QTRAJ_MAX_MEMORY: expected a size of at least {MIN_MEMORY_BUDGET // 1024} KiB in bytes "
+                         f"or with K, M, G or T (such as 8G or 500M), got {text!r}")
     return int(value)
 
 
@@ -126,3 +130,37 @@ def fmt_seconds(t: float) -> str:
         if t >= 2 * size:
             return f"about {t / size:.3g} {unit}"
     return f"about {t:.3g} s"
+
+
+#: what one gate of a circuit costs while qtraj builds, synthesizes and writes it (the Qiskit
+#: instruction, its synthesized and transpiled copies, its OpenQASM line): a deliberately
+#: round upper estimate, used only to refuse circuits that could never be built
+BYTES_PER_GATE = 1000
+
+
+def check_circuit_size(index_qubits: int, value_bits: int, *, table: bool, statevector: bool = False,
+                       limit: int | None = None, hint: str = "") -> None:
+    """Refuse, before any cost is tabulated or any gate synthesized, a threshold-oracle circuit
+    that cannot be built or simulated.
+
+    ``table``: the oracle is a table oracle, ``4 m 2^n`` gates (a CNOT and an RZ per parity
+    and value bit, encode and uncompute; :mod:`qtraj.quantum.oracles`) for ``n`` index and
+    ``m`` value qubits, each :data:`BYTES_PER_GATE`. ``statevector``: it is also simulated
+    as a statevector of ``n + m`` qubits, 16 bytes an amplitude, against ``limit`` (default
+    :func:`memory_budget`). ``value_bits``: the most the quantization may use (a lower
+    bound where it is not known before tabulating). Raises :class:`CircuitTooLarge`.
+    """
+    budget = memory_budget() if limit is None else int(limit)
+    nq = int(index_qubits) + int(value_bits)
+    tail = f"; {hint}" if hint else ""
+    if statevector and 16.0 * 2.0**nq > budget:
+        raise CircuitTooLarge(
+            f"circuit needs {nq} qubits ({index_qubits} index + {value_bits} value): a statevector of "
+            f"{fmt_bytes(16.0 * 2.0**nq)}, over the {fmt_bytes(budget)} allowed (QTRAJ_MAX_MEMORY){tail}")
+    if table:
+        gates = 4 * int(value_bits) * 2 ** int(index_qubits)
+        if gates * BYTES_PER_GATE > budget:
+            raise CircuitTooLarge(
+                f"a table oracle over {index_qubits} index qubits has about {fmt_count(gates)} gates "
+                f"(4 x {value_bits} value bits x 2^{index_qubits}): about {fmt_bytes(gates * BYTES_PER_GATE)} to "
+                f"build, over the {fmt_bytes(budget)} allowed (QTRAJ_MAX_MEMORY){tail}")

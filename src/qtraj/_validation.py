@@ -127,3 +127,60 @@ def _levels_capped(name: str, out: list[int]) -> list[int]:
     if max(out, default=0) > MAX_LEVELS:
         raise SizeLimitError(f"{name}: at most {MAX_LEVELS:,} per variable, got {max(out):,}")
     return out
+
+
+def check_floats(name: str, value: Any, ndim: int, *, minimum: float | None = 0.0, open_minimum: bool = True) -> np.ndarray:
+    """One finite number for every variable, or ``ndim`` of them (default: each ``> 0``), as a float array."""
+    if isinstance(value, (str, bytes)) or isinstance(value, bool):
+        raise ArgumentTypeError(f"{name}: expected a number or {ndim} numbers, got {value!r}")
+    arr = np.asarray(value, dtype=object).reshape(-1) if np.ndim(value) else np.array([value], dtype=object)
+    if arr.size not in (1, ndim):
+        raise ValueError(f"{name}: expected one number or {ndim} (one per variable), got {arr.size}")
+    out = np.array([check_float(name, v, minimum=minimum, open_minimum=open_minimum) for v in arr.tolist()])
+    return np.broadcast_to(out, (ndim,)).copy()
+
+
+def _int_rule(lo: int, hi: int | None = None) -> Any:
+    return lambda name, v: check_int(name, v, lo, hi)
+
+
+def _float_rule(lo: float | None, hi: float | None = None, open_lo: bool = True) -> Any:
+    return lambda name, v: check_float(name, v, minimum=lo, maximum=hi, open_minimum=open_lo)
+
+
+def _seed_tau(name: str, v: Any) -> float:
+    if isinstance(v, numbers.Real) and not isinstance(v, bool) and v == math.inf:
+        return math.inf
+    return check_float(name, v, minimum=0.0, open_minimum=True)
+
+
+#: the accepted range of every numeric method option, by keyword (one place; the method
+#: functions check their own as well): a refusal names the option and the range. Upper
+#: bounds are where a value stops being a setting and becomes a request for unbounded work
+#: (a time guard of 10^9 s is 32 years; 4096 chords are past any gain in the length bound).
+OPTION_RULES: dict[str, Any] = {
+    "max_seconds": _float_rule(0.0, 1e9),
+    "n_samples": _int_rule(1),
+    "finalists": _int_rule(1, 1 << 20),
+    "top_k": _int_rule(1, 1 << 20),
+    "chunk_size": _int_rule(1, 1 << 30),
+    "refine_budget": _int_rule(1, 1 << 40),
+    "chords": _int_rule(8, 4096),
+    "capacity": _int_rule(1, 1 << 30),
+    "root_depth": _int_rule(0, 20),
+    "batches": _int_rule(1, 1 << 20),
+    "tau": _float_rule(0.0, 0.01, open_lo=False),
+    "lam": _float_rule(1.0, 100.0),
+    "resolution": _float_rule(0.0),
+    "max_value_bits": _int_rule(2, 62),
+    "max_memory_bytes": _int_rule(1),
+    "seed_tau": _seed_tau,
+}
+
+
+def check_options(options: dict[str, Any]) -> None:
+    """Check every numeric option in ``options`` that :data:`OPTION_RULES` knows (``None``: the default)."""
+    for name, value in options.items():
+        rule = OPTION_RULES.get(name)
+        if rule is not None and value is not None:
+            rule(name, value)

@@ -232,8 +232,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
         if "client" not in METHODS[args.method].option_names:
             takes = ", ".join(m.name for m in METHODS.values() if "client" in m.option_names)
             raise ValueError(f"--cluster does not apply to method {args.method!r} (only {takes})")
-        from ._cluster import open_client, require_distributed
+        from ._cluster import open_client, parse_cluster_spec, require_distributed
 
+        parse_cluster_spec(args.cluster)  # before the search and before Dask starts
         try:
             require_distributed()
         except ImportError as exc:  # one line, naming the extra
@@ -622,13 +623,43 @@ def _close_progress_bars() -> None:
             pass
 
 
+def _negative_values(argv: Sequence[str]) -> list[str]:
+    """``--flag -1e-3`` as ``--flag=-1e-3``: a negative number after a long option is its value.
+
+    argparse takes ``-1e-3``, ``-inf`` or ``-1,2`` for an option (only plain ``-5`` and ``-0.5``
+    count as numbers for it); no qtraj option or preset name looks like a number.
+    """
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        nxt = argv[i + 1] if i + 1 < len(argv) else None
+        if a.startswith("--") and "=" not in a and a != "--" and nxt is not None and nxt.startswith("-") \
+                and _is_number_list(nxt):
+            out.append(f"{a}={nxt}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def _is_number_list(text: str) -> bool:
+    try:
+        for p in text.split(","):
+            float(p)
+    except ValueError:
+        return False
+    return True
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``qtraj`` command; returns its exit status (see the module docstring)."""
     from ._interrupt import caused_by_interrupt
 
     try:
         parser = build_parser()
-        args = parser.parse_args(argv)
+        args = parser.parse_args(_negative_values(list(sys.argv[1:] if argv is None else argv)))
         return int(args.func(args) or 0)
     except (SystemExit, GeneratorExit):
         raise

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
-from ._validation import ArgumentTypeError
+from ._validation import ArgumentTypeError, check_options
 from .classical import dynamic_programming, exhaustive, hybrid, random_search
 from .problems.base import CAPABILITIES, Problem
 from .problems.registry import get_problem
@@ -84,6 +84,7 @@ class Method:
         if unknown:
             accepted = ", ".join(sorted(self.option_names)) or "none"
             raise TypeError(f"method {self.name!r}: unknown option(s) {unknown}; accepted: {accepted}")
+        check_options(dict(options))  # every numeric option's range, in one place (qtraj._validation)
 
 
 def _classes_with(capability: str) -> list[str]:

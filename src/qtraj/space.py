@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ._limits import check_memory
+from ._limits import MAX_LEVELS, SizeLimitError, check_memory, fmt_count
 from ._validation import ArgumentTypeError, as_generator, check_float, check_int, check_positive_int
 
 _INT64_LIMIT = 2**62
@@ -359,7 +359,8 @@ class SearchSpace:
                 raise ValueError(f"{name}: must be finite and positive, got {a.tolist()}")
         vals = []
         for k, (ck, rk, hk) in enumerate(zip(c, r, h, strict=True)):
-            jmax = math.ceil(rk / hk - 1e-9)
+            ratio = rk / hk  # may be inf (radius 1e300, step 1e-300): only the clipped window is walked
+            jmax = math.ceil(ratio - 1e-9) if ratio < 2.0**62 else 2**62
             j_lo, j_hi = -jmax, jmax
             lo, hi = float(self._values[k].min()), float(self._values[k].max())
             tol = 1e-9 * max(1.0, abs(lo), abs(hi))
@@ -368,8 +369,15 @@ class SearchSpace:
                     raise ValueError(f"center: variable {self._names[k]!r} has the value {float(ck)!r}, outside "
                                      f"the grid's bounds [{lo!r}, {hi!r}]")
                 # only the steps that stay inside [lo, hi] (never an arange over the whole window)
-                j_lo = max(j_lo, min(0, math.ceil((lo - ck - tol) / hk)))
-                j_hi = min(j_hi, max(0, math.floor((hi - ck + tol) / hk)))
+                a, b = (lo - ck - tol) / hk, (hi - ck + tol) / hk
+                if not (math.isfinite(a) and math.isfinite(b)):
+                    a, b = max(a, -2.0**62), min(b, 2.0**62)
+                j_lo = max(j_lo, min(0, math.ceil(a)))
+                j_hi = min(j_hi, max(0, math.floor(b)))
+            if j_hi - j_lo + 1 > MAX_LEVELS:
+                raise SizeLimitError(f"step: the refined grid would have {fmt_count(j_hi - j_lo + 1)} levels for "
+                                     f"variable {self._names[k]!r} (radius {float(rk):g}, step {float(hk):g}); "
+                                     f"at most {MAX_LEVELS:,} per variable")
             j = np.arange(j_lo, j_hi + 1)
             jr = j * hk
             keep = ((jr >= -rk - 1e-12) & (jr < rk - 1e-12)) | (j == 0)

@@ -13,7 +13,7 @@ import numpy as np
 
 from .._interrupt import interruptible
 from .._limits import SizeLimitError, check_memory, fmt_count, fmt_levels, fmt_seconds, seconds_for
-from .._validation import check_positive_int
+from .._validation import check_float, check_positive_int
 from ..problems.base import Problem
 from ..result import SearchResult, from_finalists
 
@@ -108,6 +108,7 @@ def exhaustive(
     top_k = check_positive_int("top_k", top_k)
     finalists = check_positive_int("finalists", finalists)
     chunk_size = check_positive_int("chunk_size", chunk_size)
+    max_seconds = check_float("max_seconds", max_seconds, minimum=0.0, open_minimum=True)  # NaN: no guard at all
     space = problem.space
     N = space.size
     est = _estimate_seconds(problem, N)

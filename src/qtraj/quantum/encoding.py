@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .._limits import SizeLimitError, check_circuit_size, check_memory, fmt_count
 from .._validation import ArgumentTypeError, check_float, check_int
 from ..problems.base import Problem, Term
 from .layout import IndexLayout, PackedLayout, ProductLayout
@@ -56,6 +57,11 @@ def _steps(scaled: np.ndarray, resolution: float, what: str) -> np.ndarray:
                          f"(more than 2**53 steps); give a coarser resolution")
     out: np.ndarray = scaled.astype(np.int64)
     return out
+
+
+class ValueBitsExceeded(SizeLimitError):
+    """A separable quantization that is exact only with more value qubits than ``max_value_bits``
+    (a ``ValueError``; ``strategy="auto"`` then takes the table oracle)."""
 
 
 class NoFeasibleState(ValueError):
@@ -274,8 +280,14 @@ def separable_cost(layout: ProductLayout, const: float, terms: list[Term],
         integral = all(bool(np.all(np.round(t.table[np.isfinite(t.table)]) == t.table[np.isfinite(t.table)]))
                        for t in terms)
         total = sum(spreads)
-        if integral:  # integer terms: resolution 1 is exact, no rounding at all
+        if integral and total <= 2 ** (max_value_bits - 1) - 3:  # integer terms: resolution 1 is exact
             resolution = 1.0
+        elif integral:
+            need = twos_complement_bits(-int(total) - 1, int(total) + 1)
+            raise ValueBitsExceeded(
+                f"max_value_bits: the separable oracle's integer terms span {total:.6g}, exact only with {need} "
+                f"value qubits, over max_value_bits={max_value_bits}; use strategy='table' (it saturates above "
+                f"the range), a coarser resolution=..., or max_value_bits={need}")
         elif layout.num_states <= 2**22:
             # isolate the minimum: rounding T terms moves a total by < T/2 steps, so steps of
             # (c2 - c1) / (T + 1) keep the cheapest state strictly below every other
@@ -338,19 +350,50 @@ def problem_cost(problem: Problem, layout: IndexLayout | None = None, strategy: 
     if layout is None:
         layout = ProductLayout(problem.space)
     sep = problem.separable_terms() if isinstance(layout, ProductLayout) else None
-    if strategy == "auto":
+    auto = strategy == "auto"
+    if auto:
         strategy = "separable" if sep is not None else "table"
     if strategy == "separable":
         if sep is None:
             raise ValueError(f"strategy 'separable': problem {problem.name!r} has no separable structure on this layout")
         const, terms = sep
         assert isinstance(layout, ProductLayout)  # sep is None on any other layout
-        return separable_cost(layout, const, terms, resolution, max_value_bits)
+        try:
+            return separable_cost(layout, const, terms, resolution, max_value_bits)
+        except ValueBitsExceeded:
+            if not auto:
+                raise
+            strategy = "table"  # auto: the table oracle saturates where the terms cannot be rounded exactly
     if strategy != "table":
         raise ValueError(f"strategy: expected 'table', 'separable' or 'auto', got {strategy!r}")
+    check_memory(f"the cost table of {fmt_count(2**layout.num_qubits)} codes", 32.0 * 2.0**layout.num_qubits)
     states = layout.state_of_code(layout.valid_codes())
     costs = problem.cost(states)
     return table_cost(layout, costs, resolution, max_value_bits)
 
 
-__all__ = ["QuantizedCost", "QTerm", "NoFeasibleState", "table_cost", "separable_cost", "problem_cost", "twos_complement_bits", "PackedLayout"]
+def check_problem_circuit(problem: Problem, layout: IndexLayout | None = None, strategy: str = "auto",
+                          resolution: float | None = None, max_value_bits: int = 7, *, statevector: bool = False,
+                          limit: int | None = None, hint: str = "") -> None:
+    """Refuse (:class:`~qtraj._limits.CircuitTooLarge`), before any cost is tabulated, a threshold
+    oracle of ``problem`` that cannot be built (or, with ``statevector``, simulated): the
+    width is the layout's index qubits plus ``max_value_bits`` (the most the automatic
+    resolution uses; 2 when ``resolution`` is given, since the value range is then known
+    only from the costs). See :func:`qtraj._limits.check_circuit_size`."""
+    if layout is None:
+        layout = ProductLayout(problem.space)
+    separable = isinstance(layout, ProductLayout) and problem.supports("separable")
+    table = strategy == "table" or (strategy == "auto" and not separable)
+    vb = check_int("max_value_bits", max_value_bits, _MIN_VALUE_BITS) if resolution is None else 2
+    check_circuit_size(layout.num_qubits, vb, table=table, statevector=statevector, limit=limit, hint=hint)
+
+
+def check_quantized_circuit(cost: QuantizedCost, *, statevector: bool = False, limit: int | None = None,
+                            hint: str = "") -> None:
+    """:func:`check_problem_circuit` with the quantization's own width (before any gate is built)."""
+    check_circuit_size(cost.layout.num_qubits, cost.value_bits, table=cost.kind == "table", statevector=statevector,
+                       limit=limit, hint=hint)
+
+
+__all__ = ["QuantizedCost", "QTerm", "NoFeasibleState", "ValueBitsExceeded", "check_problem_circuit",
+           "check_quantized_circuit", "table_cost", "separable_cost", "problem_cost", "twos_complement_bits", "PackedLayout"]

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from .._limits import SizeLimitError, fmt_count
 from ..space import SearchSpace
 
 
@@ -76,7 +77,10 @@ class ProductLayout(IndexLayout):
 
     def __init__(self, space: SearchSpace):
         if not space.small:
-            raise ValueError(f"space: N = {space.size:.3e} is too large for a circuit layout")
+            nq = sum(bits_for(L) for L in space.levels)
+            raise SizeLimitError(f"space: N = {fmt_count(space.size)} states need {nq:,} index qubits, too many "
+                                 "for a circuit layout (at most 2^63 states); use a method that searches a subset "
+                                 "(quantum-random, random) or fewer levels")
         regs = []
         off = 0
         for name, L in zip(space.names, space.levels, strict=True):
@@ -121,11 +125,15 @@ class PackedLayout(IndexLayout):
     def __init__(self, space: SearchSpace, states: Any | None = None, name: str = "idx"):
         if states is None:
             if not space.small or space.size > 2**40:
-                raise ValueError("space: too large to pack into one register")
+                raise SizeLimitError(f"space: N = {fmt_count(space.size)} states are too many to pack into one "
+                                     "register (at most 2^40)")
             states = np.arange(space.size, dtype=np.int64)
-        st = np.asarray(states, dtype=np.int64).reshape(-1)
+        # indices of a space past int64 (space.small is False) stay Python integers (an object array)
+        st = np.asarray(states, dtype=np.int64 if space.small else object).reshape(-1)
         if st.size == 0:
             raise ValueError("states: need at least one state")
+        if not space.small and not all(isinstance(s, int) and 0 <= s < space.size for s in st.tolist()):
+            raise ValueError(f"states: expected state indices in [0, N) of the space, got {st[:3].tolist()}...")
         if np.unique(st).size != st.size:
             raise ValueError("states: must be distinct")
         self.space = space
@@ -138,8 +146,10 @@ class PackedLayout(IndexLayout):
         return int(self.states.size)
 
     def state_of_code(self, codes: Any) -> np.ndarray:
+        """Space index of each code (``-1`` for unused codes); an object array of Python
+        integers when the space's indices exceed int64."""
         c = np.asarray(codes, dtype=np.int64)
-        out = np.full(c.shape, -1, dtype=np.int64)
+        out = np.full(c.shape, -1, dtype=self.states.dtype)
         ok = c < self.states.size
         out[ok] = self.states[c[ok]]
         return out
@@ -147,7 +157,8 @@ class PackedLayout(IndexLayout):
     def code_of_state(self, states: Any) -> np.ndarray:
         if self._lookup is None:
             self._lookup = {int(s): i for i, s in enumerate(self.states)}
-        return np.array([self._lookup[int(s)] for s in np.atleast_1d(states)], dtype=np.int64)
+        return np.array([self._lookup[int(s)] for s in np.atleast_1d(np.asarray(states, dtype=object))],
+                        dtype=np.int64)
 
 
 def _regname(name: str) -> str:

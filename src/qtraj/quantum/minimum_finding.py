@@ -35,13 +35,19 @@ from typing import Any
 
 import numpy as np
 
-from .._limits import CircuitTooLarge, check_memory, fmt_count, memory_budget
+from .._limits import check_memory, fmt_count
 from .._two_stage import two_stage
 from .._validation import ArgumentTypeError, as_generator, check_float, check_positive_int, seeded
 from ..problems.base import Problem
 from ..result import SearchResult, from_finalists
 from .devices import fake_device, is_fake_device_name
-from .encoding import NoFeasibleState, QuantizedCost, problem_cost
+from .encoding import (
+    NoFeasibleState,
+    QuantizedCost,
+    check_problem_circuit,
+    check_quantized_circuit,
+    problem_cost,
+)
 from .layout import IndexLayout, PackedLayout, ProductLayout
 from .samplers import (
     AerBackend,
@@ -49,7 +55,6 @@ from .samplers import (
     QiskitBackend,
     QuantumBackend,
     aer_device,
-    statevector_bytes,
 )
 
 __all__ = ["durr_hoyer", "quantum_random", "quantum_hybrid", "dh_budget", "parse_budget", "prepare_search", "run_durr_hoyer",
@@ -78,7 +83,8 @@ class Comparison:
     """
 
     def __init__(self, states: Any, values: Any, N_space: int, N: int | None = None):
-        self.states = np.asarray(states, dtype=np.int64)
+        st = np.asarray(states)
+        self.states = st if st.dtype == object else st.astype(np.int64)  # object: indices past int64
         self.values = np.asarray(values, dtype=float)
         self.N = int(self.states.size if N is None else N)
         self.dense = self.states.size == N_space and np.array_equal(self.states[:1], [0]) and self.states.size > 2**16
@@ -180,13 +186,18 @@ def parse_budget(budget: float | str | None, N: int) -> float:
                     break
                 if not (math.isfinite(k) and k >= 0):
                     break
-                return k * math.sqrt(N)
-        try:
-            value = float(text)
-        except ValueError:
-            raise ValueError(f"budget: expected rotations (a number >= 0) or 'K sqrt(N)', got {budget!r}") from None
-        budget = value
+                budget = k * math.sqrt(N)
+                break
+        if isinstance(budget, str):
+            try:
+                budget = float(text)
+            except ValueError:
+                raise ValueError(f"budget: expected rotations (a number >= 0) or 'K sqrt(N)', got {budget!r}") from None
     b = check_float("budget", budget, minimum=0.0)
+    cap = max(1e6, 1e4 * dh_budget(N))  # the run ends only at its budget: bound the work it may ask for
+    if b > cap:
+        raise ValueError(f"budget: at most {cap:.3g} Grover rotations (10^4 times the paper's rule) for N = "
+                         f"{N:,} states, got {b:.3g}")
     return b
 
 
@@ -217,14 +228,10 @@ def prepare_search(problem: Problem, layout: IndexLayout, backend: Any = "auto",
         raise ValueError(f"noise_model: needs backend='aer' (got {backend!r}); for a device, pass the device")
     if pass_manager is not None and name not in (None, "generic"):
         raise ValueError(f"pass_manager: applies to a Qiskit backend or sampler, not backend={backend!r}")
-    if name == "aer":  # refuse before any cost is evaluated: the index register alone may not fit
-        limit = max_memory_bytes if max_memory_bytes is not None else memory_budget()
-        nq = layout.num_qubits + 2
-        if statevector_bytes(nq) > limit:
-            raise CircuitTooLarge(
-                f"circuit needs at least {nq} qubits ({layout.num_qubits} index + >= 2 value): a statevector of "
-                f">= {statevector_bytes(nq) / 2**30:.3g} GiB, over the {limit / 2**30:.3g} GiB allowed; "
-                "use backend='ideal' or a smaller instance (levels=...)")
+    if name in ("aer", "generic", None):  # refuse before any cost is evaluated or any gate built
+        check_problem_circuit(problem, layout, strategy, resolution, max_value_bits, statevector=name == "aer",
+                              limit=max_memory_bytes, hint="use backend='ideal', a smaller instance (levels=...) "
+                              "or fewer value bits (max_value_bits=...)")
     quant: QuantizedCost | None = None
     auto: str | None = None
     if name == "auto":
@@ -248,6 +255,9 @@ def prepare_search(problem: Problem, layout: IndexLayout, backend: Any = "auto",
         return SearchSetup(IdealBackend(states, vals), Comparison(states, vals, problem.space.size, N), None, auto)
     if quant is None:
         quant = problem_cost(problem, layout, strategy, resolution, max_value_bits)
+    if name != "ideal":
+        check_quantized_circuit(quant, statevector=name == "aer", limit=max_memory_bytes,
+                                hint="use backend='ideal' or a smaller instance (levels=...)")
     codes = layout.valid_codes()
     states = layout.state_of_code(codes)
     vals = quant.q_of_codes(codes).astype(float)

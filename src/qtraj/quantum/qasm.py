@@ -46,7 +46,7 @@ from qiskit.circuit import Gate, Parameter, QuantumCircuit
 
 from .._io import OutputPathError, check_output_file, write_files
 from ..problems.base import Problem
-from .encoding import QuantizedCost, problem_cost
+from .encoding import QuantizedCost, check_problem_circuit, check_quantized_circuit, problem_cost
 from .grover import (
     BASIS_GATES,
     diffusion,
@@ -309,7 +309,9 @@ def _prepare(problem: Problem, part: str, threshold: float | None, strategy: str
             raise ValueError("input_threshold: the diffusion has no threshold")
     elif part != "diffusion" and threshold is None:
         raise ValueError(f"part {part!r} needs a threshold")
+    check_problem_circuit(problem, None, strategy, resolution, max_value_bits)  # before tabulating a cost
     cost = problem_cost(problem, None, strategy, resolution, max_value_bits)
+    check_quantized_circuit(cost)
     q_y: int | Parameter | None
     if input_threshold:
         q_y = Parameter(THRESHOLD_PARAMETER)

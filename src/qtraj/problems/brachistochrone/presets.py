@@ -106,9 +106,8 @@ def _coefficient_preset(name: str, default_degree: int, default_levels: Sequence
     def build(levels: int | Sequence[int] | None = None, degree: int | None = None, g: float | None = None,
               start: Sequence[float] | None = None, end: Sequence[float] | None = None, quad_points: int = 32) -> Problem:
         ph = _physics(g, start, end)
-        deg = default_degree if degree is None else int(degree)
-        if deg < 2:
-            raise ValueError(f"degree: need >= 2, got {deg}")
+        # past ~40 the coefficient bounds and the Chebyshev fit overflow (the Lagrange nodes' limit)
+        deg = default_degree if degree is None else check_int("degree", degree, 2, MAX_LAGRANGE_NODES)
         D = deg - 1
         dflt = list(default_levels) if deg == default_degree else [81] * D
         L = _levels_list(levels, D, dflt)

@@ -18,6 +18,7 @@ import numba
 import numpy as np
 
 from ..._interrupt import interruptible
+from ..._limits import check_memory
 from ..._validation import check_int
 from ...result import SearchResult, from_finalists
 from .._quadrature import gauss_legendre
@@ -202,6 +203,8 @@ def branch_and_bound(
     R = len(roots)
     roots_lo = np.array([r[0] for r in roots], dtype=np.int64)
     roots_hi = np.array([r[1] for r in roots], dtype=np.int64)
+    check_memory(f"capacity={capacity:,}: candidate buffers for {R:,} root boxes", 8.0 * R * capacity * (n + 2),
+                 hint="a smaller capacity (the default 512 is enough unless info['certified'] is False)")
     cand_rho, cand_dig, cand_flag, ncand, rho_best, stats = _buffers(R, capacity, n)
     batches = check_int("batches", batches, 1)
     n_workers = 0
