@@ -68,6 +68,18 @@ def parse_cluster_spec(spec: Any) -> tuple[str, int | str]:
     raise ValueError(f"--cluster: expected local:N or tcp://HOST:PORT, got {spec!r}")
 
 
+def _quiet_resource_tracker() -> None:
+    """Start multiprocessing's resource tracker (it outlives an interrupted run by a moment)
+    with its "leaked semaphore objects" warning turned off: it still removes the semaphores,
+    but after ``qtraj: interrupted`` stderr stays at one line. The tracker takes its
+    warning options from ``sys.warnoptions`` when it starts."""
+    import sys
+
+    flag = "ignore:resource_tracker:UserWarning"
+    if flag not in sys.warnoptions:
+        sys.warnoptions.append(flag)
+
+
 @contextmanager
 def open_client(spec: str) -> Iterator[Any]:
     """A Client for ``local:N`` (a LocalCluster of N worker processes, closed on exit) or ``tcp://HOST:PORT``
@@ -75,6 +87,7 @@ def open_client(spec: str) -> Iterator[Any]:
     kind, arg = parse_cluster_spec(spec)
     distributed = require_distributed()
     if kind == "local":
+        _quiet_resource_tracker()
         n = int(arg)
         # one Dask thread per worker; the compiled kernels share the cores among the workers
         threads = str(max(1, (os.cpu_count() or 1) // n))

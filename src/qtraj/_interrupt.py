@@ -13,11 +13,29 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-__all__ = ["caused_by_interrupt", "interruptible"]
+__all__ = ["caused_by_interrupt", "interruptible", "Terminated", "terminate_as_interrupt", "interrupt_of"]
 
 
-def caused_by_interrupt(exc: BaseException) -> bool:
-    """Whether ``exc`` is a ``KeyboardInterrupt`` or has one in its cause / context chain."""
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C (a ``KeyboardInterrupt``) so that every ``finally`` and
+    cleanup runs: temporary files and staging folders are removed, nothing half-written stays."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise Terminated()
+
+
+def terminate_as_interrupt() -> None:
+    """Make SIGTERM raise :class:`Terminated` in the main thread (the ``qtraj`` command only)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _on_sigterm)
+
+
+def interrupt_of(exc: BaseException) -> KeyboardInterrupt | None:
+    """The ``KeyboardInterrupt`` (or :class:`Terminated`) behind ``exc``, if any (see :func:`caused_by_interrupt`)."""
     stack: list[BaseException] = [exc]
     seen: set[int] = set()
     while stack:
@@ -26,9 +44,14 @@ def caused_by_interrupt(exc: BaseException) -> bool:
             continue
         seen.add(id(e))
         if isinstance(e, KeyboardInterrupt):
-            return True
+            return e
         stack.extend(x for x in (e.__cause__, e.__context__) if x is not None)
-    return False
+    return None
+
+
+def caused_by_interrupt(exc: BaseException) -> bool:
+    """Whether ``exc`` is a ``KeyboardInterrupt`` or has one in its cause / context chain."""
+    return interrupt_of(exc) is not None
 
 
 @contextmanager
@@ -43,6 +66,7 @@ def interruptible() -> Iterator[None]:
     except KeyboardInterrupt:
         raise
     except Exception as exc:
-        if caused_by_interrupt(exc):
-            raise KeyboardInterrupt from None
+        kb = interrupt_of(exc)
+        if kb is not None:
+            raise (Terminated() if isinstance(kb, Terminated) else KeyboardInterrupt()) from None
         raise

@@ -30,10 +30,10 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from functools import cache
 from pathlib import Path
-from typing import TypeAlias
+from typing import Any, TypeAlias
 
 __all__ = ["OutputPathError", "WriteError", "check_output_file", "check_output_dir", "write_file", "write_files",
-           "staging_dir", "publish"]
+           "staging_dir", "publish", "read_json", "parse_json", "sha256_hex"]
 
 PathLike: TypeAlias = "str | os.PathLike[str]"
 
@@ -86,6 +86,38 @@ def _check_parent(p: Path, shown: str, what: str) -> None:
         raise WriteError(shown, f"permission denied (folder {anc} is not writable)", errno.EACCES)
 
 
+#: characters the writer adds to a file's name for its temporary and backup files
+#: (``.NAME.XXXXXXXX.tmp``, ``.NAME.PID.K.bak``)
+_NAME_OVERHEAD = 24
+
+
+def _name_max(p: Path) -> int:
+    try:
+        return int(os.pathconf(_nearest_existing(p), "PC_NAME_MAX"))
+    except (OSError, ValueError):
+        return 255
+
+
+def _check_name_lengths(p: Path, shown: str, what: str, file_name: bool) -> None:
+    """Every component of ``p`` must fit the file system's name limit (the file's name with
+    room for its temporary copy): otherwise the write would fail after the computing."""
+    limit = _name_max(p.parent)
+    parts = p.parts
+    for i, part in enumerate(parts):
+        n = len(os.fsencode(part))
+        last = i == len(parts) - 1
+        room = limit - _NAME_OVERHEAD if (last and file_name) else limit
+        if n > room:
+            raise OutputPathError(f"{what}: the name {part[:24]!r}... is {n} bytes long; this file system allows "
+                                  f"{room} for {'a file qtraj writes' if last and file_name else 'a folder'}")
+    try:
+        path_max = int(os.pathconf(_nearest_existing(p.parent), "PC_PATH_MAX"))
+    except (OSError, ValueError):
+        path_max = 4096
+    if len(os.fsencode(os.path.abspath(shown))) + _NAME_OVERHEAD > path_max:
+        raise OutputPathError(f"{what}: the path is longer than this file system's {path_max} bytes")
+
+
 def check_output_file(path: PathLike, what: str, suffix: str | None = None) -> Path:
     """Check, before any computing, that ``path`` can be written as a file (``what``: the parameter's name).
 
@@ -105,6 +137,7 @@ def check_output_file(path: PathLike, what: str, suffix: str | None = None) -> P
             raise OutputPathError(f"{what}: expected a FILE{suffix} path, got {shown!r}")
         if not p.name[: -len(suffix)].strip("."):
             raise OutputPathError(f"{what}: {shown!r} has no file name before {suffix}")
+    _check_name_lengths(p, shown, what, file_name=True)
     if p.is_dir():
         raise OutputPathError(f"{what}: cannot write {shown}: it is a folder")
     _check_parent(p, shown, what)
@@ -121,6 +154,7 @@ def check_output_dir(path: PathLike, what: str, entries: Sequence[tuple[str, str
     if not shown:
         raise OutputPathError(f"{what}: expected a folder, got an empty path")
     p = Path(shown)
+    _check_name_lengths(p, shown, what, file_name=False)
     if os.path.lexists(p):
         if not p.is_dir():
             raise OutputPathError(f"{what}: cannot write into {shown}: it is not a folder")
@@ -329,3 +363,74 @@ def staging_dir(folder: PathLike, shown: PathLike | None = None) -> Iterator[Pat
     finally:
         if not ok:
             _remove_dirs(created)
+
+
+#: the deepest nesting :func:`parse_json` accepts (qtraj's own files nest a few levels)
+MAX_JSON_DEPTH = 64
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in pairs:
+        if k in out:
+            raise ValueError(f"duplicate key {k!r}")
+        out[k] = v
+    return out
+
+
+def _depth(obj: Any) -> int:
+    depth, level = 0, [obj]
+    while level:
+        depth += 1
+        if depth > MAX_JSON_DEPTH:
+            return depth
+        nxt: list[Any] = []
+        for o in level:
+            if isinstance(o, dict):
+                nxt.extend(o.values())
+            elif isinstance(o, list):
+                nxt.extend(o)
+        level = nxt
+    return depth
+
+
+def parse_json(text: str, where: str) -> Any:
+    """JSON text as Python objects, defensively: a syntax error, a duplicate key, nesting deeper
+    than :data:`MAX_JSON_DEPTH` or a non-finite number literal (``NaN``, ``Infinity``) is a
+    ``ValueError`` naming ``where`` (the file), in one line."""
+    import json
+
+    def bad_constant(name: str) -> Any:
+        raise ValueError(f"the non-JSON number {name}")
+
+    try:
+        obj = json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=bad_constant)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{where}: not JSON ({exc})") from None
+    except RecursionError:
+        raise ValueError(f"{where}: not a qtraj file: JSON nested deeper than {MAX_JSON_DEPTH} levels") from None
+    except ValueError as exc:
+        raise ValueError(f"{where}: not a qtraj file: {exc}") from None
+    if _depth(obj) > MAX_JSON_DEPTH:
+        raise ValueError(f"{where}: not a qtraj file: JSON nested deeper than {MAX_JSON_DEPTH} levels")
+    return obj
+
+
+def read_json(path: PathLike, what: str | None = None) -> Any:
+    """A JSON input file (see :func:`parse_json`); a missing, unreadable or non-UTF-8 file is a ``ValueError``."""
+    shown = os.fspath(path)
+    p = Path(shown)
+    if not p.is_file():
+        raise ValueError(f"{shown}: no such file")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ValueError(f"{shown}: not JSON (not UTF-8 text)") from None
+    return parse_json(text, shown)
+
+
+def sha256_hex(data: str | bytes) -> str:
+    """The SHA-256 of ``data`` (``str`` as UTF-8), in hex: what a layout records of its circuit file."""
+    import hashlib
+
+    return hashlib.sha256(data.encode("utf-8") if isinstance(data, str) else data).hexdigest()

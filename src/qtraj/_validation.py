@@ -161,9 +161,9 @@ def _seed_tau(name: str, v: Any) -> float:
 OPTION_RULES: dict[str, Any] = {
     "max_seconds": _float_rule(0.0, 1e9),
     "n_samples": _int_rule(1),
-    "finalists": _int_rule(1, 1 << 20),
-    "top_k": _int_rule(1, 1 << 20),
-    "chunk_size": _int_rule(1, 1 << 30),
+    "finalists": _int_rule(1),  # capped at N by the searches
+    "top_k": _int_rule(1),  # capped at N by the search
+    "chunk_size": _int_rule(1),
     "refine_budget": _int_rule(1, 1 << 40),
     "chords": _int_rule(8, 4096),
     "capacity": _int_rule(1, 1 << 30),

@@ -25,7 +25,9 @@ Exit statuses (every error is one line on stderr, ``qtraj: error: ...``, no trac
   suffix, an existing file qtraj would not replace). Output paths are checked before any
   computing;
 * 130: interrupted (Ctrl-C): ``qtraj: interrupted``, also when the interrupt lands
-  inside a compiled (numba) kernel.
+  inside a compiled (numba) kernel;
+* 143: terminated (SIGTERM, e.g. ``kill`` or a job scheduler): ``qtraj: terminated``. SIGTERM
+  is handled like Ctrl-C: temporary files and staging folders are removed first.
 
 Any other exception is a bug in qtraj and propagates with its traceback (status 1).
 Files are written atomically (:mod:`qtraj._io`): a failed or interrupted command leaves
@@ -48,6 +50,15 @@ if TYPE_CHECKING:
 EXIT_FAILURE = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143  # 128 + SIGTERM, as a shell reports a process that SIGTERM ended
+
+
+def _quiet_exit(status: int) -> None:
+    """End the process now, without waiting for simulator or worker threads (the resource
+    tracker a local Dask cluster starts is told not to warn: :func:`qtraj._cluster.open_client`)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -228,6 +239,10 @@ def cmd_solve(args: argparse.Namespace) -> int:
         if not problem.supports("figures"):
             raise ValueError(f"--plot: no figure defined for problem {problem.name!r}")
         _check_plot_path(args.plot)
+        from ._io import check_output_file
+
+        for extra in problem.plot_files(args.plot)[1:]:  # the files written beside it (moon: its panels)
+            check_output_file(extra, "--plot", ".png")
     if getattr(args, "cluster", None):
         if "client" not in METHODS[args.method].option_names:
             takes = ", ".join(m.name for m in METHODS.values() if "client" in m.option_names)
@@ -370,18 +385,11 @@ def cmd_export_reference(args: argparse.Namespace) -> int:
 
 
 def _read_json(path: str) -> Any:
-    """A JSON input file; a missing, non-JSON or non-UTF-8 file is bad usage (``ValueError``)."""
-    from pathlib import Path
+    """A JSON input file; a missing, non-JSON or non-UTF-8 file, duplicate keys or deep nesting
+    is bad usage (``ValueError``; :func:`qtraj._io.read_json`)."""
+    from ._io import read_json
 
-    p = Path(path)
-    if not p.is_file():
-        raise ValueError(f"{path}: no such file")
-    try:
-        return json.loads(p.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not JSON ({exc})") from None
-    except UnicodeDecodeError:
-        raise ValueError(f"{path}: not JSON (not UTF-8 text)") from None
+    return read_json(path)
 
 
 def _int_list(v: Any) -> bool:
@@ -390,10 +398,13 @@ def _int_list(v: Any) -> bool:
 
 def _check_layout(rec: Any, path: str) -> dict[str, Any]:
     """The fields of a layout that :func:`~qtraj.quantum.decode.decode_counts` reads, checked."""
+    from .quantum.decode import check_layout, verify_pair
     from .quantum.qasm import is_layout
 
     if not is_layout(rec):
         raise ValueError(f"{path}: not a qtraj layout (the JSON file `qtraj export` writes beside FILE.qasm)")
+    check_layout(rec, path)  # strides, values, qubits: a layout that cannot be one
+    verify_pair(path, rec)  # the circuit file beside it is the one this layout was written with
     variables = rec.get("variables")
     if not (isinstance(variables, list) and variables and all(
             isinstance(v, dict) and isinstance(v.get("name"), str) and _int_list(v.get("qubits"))
@@ -520,7 +531,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "processes, started and closed here) or tcp://HOST:PORT (a running scheduler) "
                     "[exhaustive, branch-and-bound]")
     ps.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
-    ps.add_argument("--plot", metavar="FILE.png", help="save the result's figures (moon landing: h(t), v(t), h-v, m(t))")
+    ps.add_argument("--plot", metavar="FILE.png", help="save the result's figures (moon landing: the 2 x 2 figure, and its panels h(t), v(t), h-v, m(t) "
+                    "beside it as FILE_h_t.png, FILE_v_t.png, FILE_h_v.png, FILE_m_t.png, replaced if present)")
     ps.set_defaults(func=cmd_solve)
 
     pe = sub.add_parser("export", help="write a circuit as OpenQASM plus a JSON layout")
@@ -655,8 +667,10 @@ def _is_number_list(text: str) -> bool:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``qtraj`` command; returns its exit status (see the module docstring)."""
-    from ._interrupt import caused_by_interrupt
+    from ._interrupt import Terminated, interrupt_of, terminate_as_interrupt
 
+    if argv is None:  # the command itself: SIGTERM ends it like Ctrl-C (cleanup runs), with status 143
+        terminate_as_interrupt()
     try:
         parser = build_parser()
         args = parser.parse_args(_negative_values(list(sys.argv[1:] if argv is None else argv)))
@@ -664,14 +678,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (SystemExit, GeneratorExit):
         raise
     except BaseException as exc:
-        if caused_by_interrupt(exc):  # also numba's SystemError with the KeyboardInterrupt in its chain
+        kb = interrupt_of(exc)  # also numba's SystemError with the KeyboardInterrupt in its chain
+        if kb is not None:
             _close_progress_bars()
-            print("qtraj: interrupted", file=sys.stderr)
+            term = isinstance(kb, Terminated)
+            print("qtraj: terminated" if term else "qtraj: interrupted", file=sys.stderr)
+            status = EXIT_TERMINATED if term else EXIT_INTERRUPTED
             if argv is None:  # the command itself: end now, without waiting for simulator threads
-                sys.stdout.flush()
-                sys.stderr.flush()
-                os._exit(EXIT_INTERRUPTED)
-            return EXIT_INTERRUPTED
+                _quiet_exit(status)
+            return status
         if isinstance(exc, ValueError):  # bad usage (ArgumentTypeError, SizeLimitError, OutputPathError, ...)
             print(f"qtraj: error: {_one_line(exc)}", file=sys.stderr)
             return EXIT_USAGE

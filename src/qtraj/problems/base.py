@@ -227,6 +227,10 @@ class Problem(abc.ABC):
         """Save the family's figures of the state ``values`` as PNG files (capability ``"figures"``)."""
         raise NotImplementedError(f"{self.name}: no figures defined (capability 'figures')")
 
+    def plot_files(self, path: str | os.PathLike[str]) -> list[Path]:
+        """Every file :meth:`plot` writes for ``path`` (checked before a search; default: ``path``)."""
+        return [Path(path)]
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, N={self.space.size:,})"
 

@@ -12,7 +12,6 @@ names in ``source`` (files written by ``qtraj export``), else are left out.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
@@ -98,14 +97,132 @@ def _num(v: Any) -> str:
     return f"{f:.10g}" if math.isfinite(f) else str(f)
 
 
+#: the most index qubits a layout may declare (a code is a Python int, but a layout beyond
+#: this cannot come from a circuit qtraj can build)
+MAX_LAYOUT_QUBITS = 63
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_num(v: Any) -> bool:
+    return (isinstance(v, (int, float)) and not isinstance(v, bool)) and math.isfinite(v)
+
+
+def check_layout(rec: Any, where: str = "layout") -> dict[str, Any]:
+    """The fields of a layout that :func:`decode_counts` reads, checked: a ``ValueError`` in one
+    line naming ``where`` and the field for a layout that cannot be one (a stride of 0 or one
+    that does not follow from the registers' values, values that are not numbers, qubit lists
+    that are not distinct qubits 0..n-1 or hold more codes than values, a packed register whose
+    states and values differ in length)."""
+    def bad(field: str, why: str) -> ValueError:
+        return ValueError(f"{where}: malformed layout: {field} {why}")
+
+    if not isinstance(rec, Mapping):
+        raise ValueError(f"{where}: not a qtraj layout (expected a JSON object)")
+    variables = rec.get("variables")
+    if not isinstance(variables, list) or not variables:
+        raise bad("'variables'", "must be a non-empty list of registers")
+    seen: list[int] = []
+    packed = False
+    stride_expected = 1
+    for k, v in enumerate(variables):
+        f = f"variables[{k}]"
+        if not isinstance(v, Mapping) or not isinstance(v.get("name"), str):
+            raise bad(f, "must be an object with a name")
+        qubits, values = v.get("qubits"), v.get("values")
+        if not isinstance(qubits, list) or not all(_is_int(q) and q >= 0 for q in qubits):
+            raise bad(f"{f}.qubits", "must be a list of qubit numbers (integers >= 0)")
+        if not isinstance(values, list):
+            raise bad(f"{f}.values", "must be a list")
+        seen.extend(qubits)
+        if len(seen) > MAX_LAYOUT_QUBITS:
+            raise bad("'variables'", f"declare more than {MAX_LAYOUT_QUBITS} index qubits")
+        if "states" in v:
+            packed = True
+            states = v["states"]
+            if len(variables) != 1:
+                raise bad("'variables'", "a packed register (with 'states') must be the only register")
+            if not isinstance(states, list) or not all(s is None or (_is_int(s) and s >= 0) for s in states):
+                raise bad(f"{f}.states", "must be a list of state indices (integers >= 0) or null")
+            if len(states) != len(values) or len(states) > 2 ** len(qubits):
+                raise bad(f"{f}.states", f"has {len(states)} entries for {len(values)} values and "
+                          f"{len(qubits)} qubits")
+            for i, val in enumerate(values):
+                if val is not None and not (isinstance(val, list) and all(_is_num(x) for x in val)):
+                    raise bad(f"{f}.values[{i}]", "must be a list of finite numbers (a state's values) or null")
+            continue
+        stride = v.get("stride")
+        if not _is_int(stride):
+            raise bad(f"{f}.stride", f"must be an integer, got {stride!r}")
+        used = [x for x in values if x is not None]
+        if not all(_is_num(x) for x in used) or not used:
+            raise bad(f"{f}.values", "must be finite numbers (null for unused codes), at least one")
+        if len(values) > 2 ** len(qubits) or len(used) > 2 ** len(qubits):
+            raise bad(f"{f}.qubits", f"{len(qubits)} qubits hold {2 ** len(qubits)} codes, fewer than the "
+                      f"{len(values)} values")
+        if stride != stride_expected:
+            raise bad(f"{f}.stride", f"must be {stride_expected} (the product of the earlier registers' levels), "
+                      f"got {stride}")
+        stride_expected *= len(used)
+    if sorted(seen) != list(range(len(seen))):
+        raise bad("'variables'", "qubits must be distinct and number 0 .. n-1 (the file's first qubits)")
+    if packed and not isinstance(variables[0].get("states"), list):  # pragma: no cover - checked above
+        raise bad("variables[0].states", "must be a list")
+    for key in ("source", "counts", "quantization", "value_register"):
+        if rec.get(key) is not None and not isinstance(rec[key], Mapping):
+            raise bad(repr(key), "must be a JSON object")
+    for key in ("num_qubits", "threshold_integer"):
+        val = rec.get(key)
+        if val is not None and not _is_int(val):
+            raise bad(repr(key), f"must be an integer, got {val!r}")
+    n_total = rec.get("num_qubits")
+    if n_total is not None and not len(seen) <= n_total <= 4096:
+        raise bad("'num_qubits'", f"must lie in [{len(seen)}, 4096] (the index qubits and the value register), "
+                  f"got {n_total}")
+    if rec.get("threshold") is not None and not isinstance(rec.get("threshold"), (int, float, str)):
+        raise bad("'threshold'", "must be a number")
+    sha = rec.get("file_sha256")
+    if sha is not None and not (isinstance(sha, str) and len(sha) == 64):
+        raise bad("'file_sha256'", "must be a SHA-256 in hex")
+    return dict(rec)
+
+
+def circuit_file_of(layout_path: str | Path, rec: Mapping[str, Any]) -> Path:
+    """The circuit file a layout file describes: ``FILE.qasm`` (or ``.qpy``) beside ``FILE.json``."""
+    p = Path(layout_path)
+    return p.with_suffix(".qpy" if rec.get("format") == "qpy" else ".qasm")
+
+
+def verify_pair(layout_path: str | Path, rec: Mapping[str, Any]) -> None:
+    """Refuse (``ValueError``, one line) a layout whose circuit file beside it is not the one it
+    was written with: the layout records the file's SHA-256 (``file_sha256``), so a reader never
+    takes halves of two different exports (two writers, or a copy of one file only). Layouts
+    written before the hash existed, or without their circuit file, are not checked."""
+    from .._io import sha256_hex
+
+    sha = rec.get("file_sha256")
+    f = circuit_file_of(layout_path, rec)
+    if sha is None or not f.is_file():
+        return
+    if sha256_hex(f.read_bytes()) != sha:
+        raise ValueError(f"{layout_path}: the layout belongs to another export than {f} (its file_sha256 does "
+                         "not match): the pair was mixed by two writers or a partial copy; export again")
+
+
 def load_layout(layout: Mapping[str, Any] | str | Path) -> dict[str, Any]:
-    """A layout record, or read from its ``.json`` file (``.qasm``/``.qpy``: the ``.json`` beside it)."""
+    """A layout record, or read from its ``.json`` file (``.qasm``/``.qpy``: the ``.json`` beside it),
+    checked (:func:`check_layout`) and, for a file, matched to its circuit file (:func:`verify_pair`)."""
     if isinstance(layout, Mapping):
-        return dict(layout)
+        return check_layout(layout)
+    from .._io import read_json
+
     p = Path(layout)
     if p.suffix != ".json":
         p = p.with_suffix(".json")
-    rec: dict[str, Any] = json.loads(p.read_text())
+    rec = check_layout(read_json(p), str(p))
+    verify_pair(p, rec)
     return rec
 
 
@@ -243,4 +360,4 @@ def decode_counts(counts: Any, layout: Mapping[str, Any] | str | Path, *, proble
                    tuple(v["name"] for v in variables), rec.get("threshold"), q_y)
 
 
-__all__ = ["BIT_ORDERS", "Decoded", "Outcome", "decode_counts", "load_layout"]
+__all__ = ["BIT_ORDERS", "Decoded", "Outcome", "decode_counts", "load_layout", "check_layout", "verify_pair"]

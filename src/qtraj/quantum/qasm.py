@@ -44,7 +44,7 @@ import numpy as np
 from qiskit import qasm2, qasm3, qpy, transpile
 from qiskit.circuit import Gate, Parameter, QuantumCircuit
 
-from .._io import OutputPathError, check_output_file, write_files
+from .._io import OutputPathError, check_output_file, sha256_hex, write_files
 from ..problems.base import Problem
 from .encoding import QuantizedCost, check_problem_circuit, check_quantized_circuit, problem_cost
 from .grover import (
@@ -356,6 +356,7 @@ def export(problem: Problem, part: str, threshold: float | None = None, *, strat
     text, t = to_qasm(circ, fmt, dialect)
     rec = layout_record(problem, cost, t, part, threshold, q_y if isinstance(q_y, int) else None, fmt, rotations,
                         source=source, input_threshold=input_threshold)
+    rec["file_sha256"] = sha256_hex(text)  # the pair's seal: decode and the loaders refuse a mixed pair
     if path is not None:
         _write(path, text, rec)
     return text, rec
@@ -382,14 +383,29 @@ def export_qpy(problem: Problem, part: str, path: str | Path, threshold: float |
 
     buf = io.BytesIO()
     qpy.dump(circ, buf)
+    rec["file_sha256"] = sha256_hex(buf.getvalue())
     _write(path, buf.getvalue(), rec)
     return rec
 
 
 def load_qpy(path: str | Path) -> QuantumCircuit:
-    """The circuit :func:`export_qpy` wrote (its threshold ``Parameter`` still unbound)."""
-    with open(path, "rb") as fh:
-        circuits = qpy.load(fh)
+    """The circuit :func:`export_qpy` wrote (its threshold ``Parameter`` still unbound); refused
+    (``ValueError``) when the layout beside it seals another file (see :func:`~qtraj.quantum.decode.verify_pair`)."""
+    from .._io import sha256_hex
+
+    data = Path(path).read_bytes()
+    layout = Path(path).with_suffix(".json")
+    if layout.is_file():
+        from .._io import read_json
+        from .decode import check_layout
+
+        rec = check_layout(read_json(layout), str(layout))
+        if rec.get("file_sha256") is not None and sha256_hex(data) != rec["file_sha256"]:
+            raise ValueError(f"{layout}: the layout belongs to another export than {path} (its file_sha256 does "
+                             "not match): the pair was mixed by two writers or a partial copy; export again")
+    import io
+
+    circuits = qpy.load(io.BytesIO(data))
     if len(circuits) != 1:
         raise ValueError(f"{path}: expected one circuit, found {len(circuits)}")
     circuit: QuantumCircuit = circuits[0]

@@ -286,6 +286,17 @@ class MoonLanding(Problem):
                 f"exact_search: unknown option(s) {sorted(unknown)}; accepted: {', '.join(_EXACT_OPTIONS)}")
         return _exact_search(self, strategy, progress=progress, finalists=finalists, seed_tau=seed_tau)
 
+    def plot_files(self, path: str | os.PathLike[str]) -> list[Path]:
+        """The 2 x 2 figure and its four panels beside it (``STEM_h_t.png``, ...), as :meth:`plot` names them."""
+        from .figures import MOON_PANELS
+
+        p = Path(path)
+        if str(path).endswith(os.sep) or p.is_dir():
+            p = p / "moon_landing.png"
+        if p.suffix.lower() != ".png":
+            p = p.with_name(p.name + ".png")
+        return [p] + [p.with_name(f"{p.stem}_{key}.png") for key in MOON_PANELS]
+
     def plot(self, values: npt.ArrayLike | SearchResult, path: str | os.PathLike[str]) -> list[Path]:
         """The paper's four moon-landing figures (2 x 2 and one per figure); see :func:`.figures.plot_moon_landing`."""
         from .figures import plot_moon_landing
