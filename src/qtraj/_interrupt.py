@@ -13,7 +13,8 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-__all__ = ["caused_by_interrupt", "interruptible", "Terminated", "terminate_as_interrupt", "interrupt_of"]
+__all__ = ["caused_by_interrupt", "interruptible", "Terminated", "terminate_as_interrupt", "interrupt_of",
+           "received_signal"]
 
 
 class Terminated(KeyboardInterrupt):
@@ -21,17 +22,40 @@ class Terminated(KeyboardInterrupt):
     cleanup runs: temporary files and staging folders are removed, nothing half-written stays."""
 
 
-def _on_sigterm(signum: int, frame: object) -> None:
-    raise Terminated()
+#: the signals the command's handlers received (SIGINT, SIGTERM), in order
+_RECEIVED: list[int] = []
+
+
+def _on_signal(signum: int, frame: object) -> None:
+    import signal
+
+    _RECEIVED.append(signum)
+    raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
 
 
 def terminate_as_interrupt() -> None:
-    """Make SIGTERM raise :class:`Terminated` in the main thread (the ``qtraj`` command only)."""
+    """Make SIGTERM raise :class:`Terminated` and SIGINT ``KeyboardInterrupt`` in the main thread,
+    and remember that they came (the ``qtraj`` command only): an exception that a library
+    makes of the interrupt (Qiskit's transpiler reports a ``TranspilerError`` without the
+    ``KeyboardInterrupt`` in its chain) is still recognised by :func:`received_signal`.
+    A SIGINT that the process was started with ignored stays ignored."""
     import signal
     import threading
 
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGTERM, _on_sigterm)
+    if threading.current_thread() is not threading.main_thread():
+        return
+    signal.signal(signal.SIGTERM, _on_signal)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _on_signal)
+
+
+def received_signal() -> KeyboardInterrupt | None:
+    """The interrupt the command's handlers received, if any (:class:`Terminated` for SIGTERM)."""
+    import signal
+
+    if not _RECEIVED:
+        return None
+    return Terminated() if signal.SIGTERM in _RECEIVED else KeyboardInterrupt()
 
 
 def interrupt_of(exc: BaseException) -> KeyboardInterrupt | None:

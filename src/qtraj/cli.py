@@ -469,14 +469,12 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
         from .reproduce import render_markdown
 
+        md = check_output_file(Path(out) / "reproduction.md", "--out")
         src = Path(out) / "data" / "reproduction.json"
         if not src.is_file():
             raise ValueError(f"--render: {src} not found; run `qtraj reproduce --out {out}` first")
-        md = check_output_file(Path(out) / "reproduction.md", "--out")
         data = _read_json(str(src))
-        if not isinstance(data, dict):
-            raise ValueError(f"{src}: expected the JSON object `qtraj reproduce` writes")
-        write_file(md, render_markdown(data))
+        write_file(md, _render_checked(render_markdown, data, str(src)))
         print(f"wrote {md} from {src}", file=sys.stderr)
         return 0
     from .reproduce.compute import OUTPUT_ENTRIES
@@ -490,6 +488,30 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     reproduce(out, quick=args.quick, seeds=args.seeds, aer_seeds=args.aer_seeds, certify=args.certify,
               progress=args.progress, command=" ".join(parts))
     return 0
+
+
+#: the sections of ``data/reproduction.json`` and their JSON types
+_REPRODUCTION_SECTIONS = {"brachistochrone": dict, "quantum": dict, "isoperimetric": dict, "moon": dict,
+                          "discrepancies": list, "figures": dict, "meta": dict}
+
+
+def _render_checked(render: Callable[[Any], str], data: Any, where: str) -> str:
+    """``render(data)`` for reproduction data read from a file: its sections' types checked
+    first, and any value the records cannot read (a tampered or truncated file) reported in
+    one line naming the file, as bad input (``ValueError``)."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{where}: expected the JSON object `qtraj reproduce` writes")
+    for key, kind in _REPRODUCTION_SECTIONS.items():
+        if not isinstance(data.get(key), kind):
+            raise ValueError(f"{where}: malformed reproduction data: {key!r} must be a JSON "
+                             f"{'object' if kind is dict else 'array'}, got {type(data.get(key)).__name__}")
+    if data.get("resources") is not None and not isinstance(data["resources"], dict):
+        raise ValueError(f"{where}: malformed reproduction data: 'resources' must be a JSON object or null")
+    try:
+        return render(data)
+    except (TypeError, AttributeError, KeyError, IndexError, ValueError, OverflowError) as exc:
+        raise ValueError(f"{where}: malformed reproduction data ({type(exc).__name__}: {_one_line(exc)}); "
+                         "regenerate it with `qtraj reproduce`") from None
 
 
 def cmd_resources(args: argparse.Namespace) -> int:
@@ -667,7 +689,7 @@ def _is_number_list(text: str) -> bool:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``qtraj`` command; returns its exit status (see the module docstring)."""
-    from ._interrupt import Terminated, interrupt_of, terminate_as_interrupt
+    from ._interrupt import Terminated, interrupt_of, received_signal, terminate_as_interrupt
 
     if argv is None:  # the command itself: SIGTERM ends it like Ctrl-C (cleanup runs), with status 143
         terminate_as_interrupt()
@@ -678,7 +700,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (SystemExit, GeneratorExit):
         raise
     except BaseException as exc:
-        kb = interrupt_of(exc)  # also numba's SystemError with the KeyboardInterrupt in its chain
+        # also numba's SystemError with the KeyboardInterrupt in its chain, and whatever a library
+        # made of a signal the command received (Qiskit's TranspilerError during synthesis)
+        kb = interrupt_of(exc) or (received_signal() if argv is None else None)
         if kb is not None:
             _close_progress_bars()
             term = isinstance(kb, Terminated)

@@ -359,7 +359,7 @@ class SearchSpace:
                 raise ValueError(f"{name}: must be finite and positive, got {a.tolist()}")
         vals = []
         for k, (ck, rk, hk) in enumerate(zip(c, r, h, strict=True)):
-            ratio = rk / hk  # may be inf (radius 1e300, step 1e-300): only the clipped window is walked
+            ratio = float(rk) / float(hk)  # may be inf (radius 1e300, step 1e-300): only the clipped window is walked
             jmax = math.ceil(ratio - 1e-9) if ratio < 2.0**62 else 2**62
             j_lo, j_hi = -jmax, jmax
             lo, hi = float(self._values[k].min()), float(self._values[k].max())
@@ -369,11 +369,10 @@ class SearchSpace:
                     raise ValueError(f"center: variable {self._names[k]!r} has the value {float(ck)!r}, outside "
                                      f"the grid's bounds [{lo!r}, {hi!r}]")
                 # only the steps that stay inside [lo, hi] (never an arange over the whole window)
-                a, b = (lo - ck - tol) / hk, (hi - ck + tol) / hk
-                if not (math.isfinite(a) and math.isfinite(b)):
-                    a, b = max(a, -2.0**62), min(b, 2.0**62)
-                j_lo = max(j_lo, min(0, math.ceil(a)))
-                j_hi = min(j_hi, max(0, math.floor(b)))
+                below = max(float(lo - ck - tol) / float(hk), -(2.0**62))  # finite even for a subnormal step
+                above = min(float(hi - ck + tol) / float(hk), 2.0**62)
+                j_lo = max(j_lo, min(0, math.ceil(below)))
+                j_hi = min(j_hi, max(0, math.floor(above)))
             if j_hi - j_lo + 1 > MAX_LEVELS:
                 raise SizeLimitError(f"step: the refined grid would have {fmt_count(j_hi - j_lo + 1)} levels for "
                                      f"variable {self._names[k]!r} (radius {float(rk):g}, step {float(hk):g}); "

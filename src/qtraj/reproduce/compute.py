@@ -22,7 +22,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from .._io import check_output_dir, write_file
+from .._io import check_output_dir, publish, staging_dir, write_file
 from ..classical import exhaustive, hybrid, random_search
 from ..methods import solve
 from ..problems import get_problem
@@ -806,14 +806,22 @@ def reproduce(out: str | Path = "docs", *, quick: bool = False, seeds: int | Non
     res = log.step("what a quantum search costs: fault-tolerant resources and the crossover with classical search",
                    lambda: _resources(cfg, log, sec))
     text = tuple(discrepancies(sec))
-    figs = log.step("figures", lambda: make_figures(sec, outdir / "figures"))
-    resources_figure(res, outdir / "figures" / RESOURCES_FIGURE)
-    rep = Reproduction(brachistochrone=sec.brachistochrone, quantum=sec.quantum, isoperimetric=sec.isoperimetric,
-                       moon=sec.moon, discrepancies=text, figures=figs,
-                       meta=_provenance(cfg, command, time.perf_counter() - t0, log.steps), resources=res)
-    clean = json.loads(json.dumps(to_jsonable(rep.to_dict(), nonfinite="null"), default=str))
-    write_file(outdir / "data" / "reproduction.json", json.dumps(clean, indent=1) + "\n")
-    write_file(outdir / "reproduction.md", render_markdown(clean))
+    # every file is written into a staging folder inside ``out`` and published as one group at
+    # the end (qtraj._io.publish): an interrupted or failed run leaves the previous run whole,
+    # never figures of one run beside the report of another
+    with staging_dir(outdir, out) as stage:
+        figs = log.step("figures", lambda: make_figures(sec, stage / "figures"))
+        resources_figure(res, stage / "figures" / RESOURCES_FIGURE)
+        rep = Reproduction(brachistochrone=sec.brachistochrone, quantum=sec.quantum, isoperimetric=sec.isoperimetric,
+                           moon=sec.moon, discrepancies=text, figures=figs,
+                           meta=_provenance(cfg, command, time.perf_counter() - t0, log.steps), resources=res)
+        clean = json.loads(json.dumps(to_jsonable(rep.to_dict(), nonfinite="null"), default=str))
+        write_file(stage / "data" / "reproduction.json", json.dumps(clean, indent=1) + "\n")
+        write_file(stage / "reproduction.md", render_markdown(clean))
+        moves = [(f, outdir / f.relative_to(stage)) for f in sorted(stage.rglob("*")) if f.is_file()]
+        for _, dst in moves:
+            dst.parent.mkdir(parents=True, exist_ok=True)
+        publish(moves)
     if progress:
         print(f"wrote {outdir / 'reproduction.md'}, {outdir / 'figures'}/, {outdir / 'data' / 'reproduction.json'} "
               f"in {rep.meta.wall_time_s:.0f} s", file=sys.stderr)
