@@ -41,6 +41,13 @@ NUMBER_TEXT = st.one_of(
                      "abc", "", " ", "1,2", "1,,2", "-1,2,3,4", "1e3", "2.5", "--", "-"]),
 )
 
+def num(*typical: str) -> st.SearchStrategy[str]:
+    """A value of one option: mostly a plausible one (so that whole commands run), else any
+    :data:`NUMBER_TEXT`."""
+    good = st.sampled_from(typical)
+    return st.one_of(good, good, good, good, NUMBER_TEXT)
+
+
 #: the only stdout lines that may differ between two runs of the same arguments
 _TIMING = re.compile(r"time|wall|per_s|_s\"")
 
@@ -84,21 +91,24 @@ def work(tmp_path_factory):
 
 
 @props(30)
-@given(samples=NUMBER_TEXT, radius=NUMBER_TEXT, step=NUMBER_TEXT, seed=st.integers(0, 3))
+@given(samples=num("5", "20", "512", "100000"), radius=num("0.1", "0.5", "2", "1e300"),
+       step=num("0.05", "0.2", "1e-3", "0.5"), seed=st.integers(0, 3))
 def test_fuzz_hybrid_windows(work, samples, radius, step, seed):
     _contract(work, ["solve", "pwl-small", "--levels", "3", "--method", "hybrid", "--seed", str(seed),
                      "--samples", samples, "--radius", radius, "--step", step])
 
 
 @props(30)
-@given(max_seconds=NUMBER_TEXT, top_k=NUMBER_TEXT, finalists=NUMBER_TEXT, chunk=NUMBER_TEXT)
+@given(max_seconds=num("1", "60", "1e9", "1e-9"), top_k=num("1", "3", "1000000000"),
+       finalists=num("1", "16", "10000"), chunk=num("1", "7", "4096"))
 def test_fuzz_exhaustive_options(work, max_seconds, top_k, finalists, chunk):
     _contract(work, ["solve", "pwl-small", "--levels", "3", "--json", "--max-seconds", max_seconds,
                      "--top-k", top_k, "--finalists", finalists, "--chunk-size", chunk])
 
 
 @props(30)
-@given(lam=NUMBER_TEXT, budget=NUMBER_TEXT, samples=NUMBER_TEXT, bits=NUMBER_TEXT,
+@given(lam=num("1.34", "1.1", "8"), budget=num("10", "0", "3 sqrt(N)", "1000"), samples=num("4", "27", "1000"),
+       bits=num("3", "7", "12"),
        method=st.sampled_from(["durr-hoyer", "quantum-random"]))
 def test_fuzz_quantum_options(work, lam, budget, samples, bits, method):
     argv = ["solve", "pwl-small", "--levels", "3", "--method", method, "--backend", "ideal", "--seed", "1",
@@ -108,21 +118,24 @@ def test_fuzz_quantum_options(work, lam, budget, samples, bits, method):
 
 
 @props(25)
-@given(threshold=NUMBER_TEXT, resolution=NUMBER_TEXT, bits=NUMBER_TEXT, levels=NUMBER_TEXT)
+@given(threshold=num("1.2", "-1e-3", "inf", "1e300"), resolution=num("0.01", "0.1", "1e-12"),
+       bits=num("3", "7", "20"), levels=num("2", "3", "2,3,2"))
 def test_fuzz_export_numbers(work, threshold, resolution, bits, levels):
     _contract(work, ["export", "pwl-small", "--levels", levels, "--part", "oracle", "--threshold", threshold,
                      "--resolution", resolution, "--max-value-bits", bits, "-o", "f.qasm"], {"f.qasm", "f.json"})
 
 
 @props(20)
-@given(chords=NUMBER_TEXT, capacity=NUMBER_TEXT, depth=NUMBER_TEXT, tau=NUMBER_TEXT)
+@given(chords=num("8", "32", "4096"), capacity=num("1", "64", "512"), depth=num("0", "2", "6"),
+       tau=num("0", "1e-9", "0.005"))
 def test_fuzz_branch_and_bound_options(work, chords, capacity, depth, tau):
     _contract(work, ["solve", "paper-G", "--levels", "5", "--method", "branch-and-bound", "--chords", chords,
                      "--capacity", capacity, "--root-depth", depth, "--tau", tau])
 
 
 @props(15)
-@given(precision=NUMBER_TEXT, cycle=NUMBER_TEXT, rate=NUMBER_TEXT, budget=NUMBER_TEXT, factories=NUMBER_TEXT)
+@given(precision=num("1e-10", "1e-3"), cycle=num("1e-6", "1e-3"), rate=num("1e-3", "1e-4"),
+       budget=num("1e-2", "0.5"), factories=num("1", "4"))
 def test_fuzz_resources_options(work, precision, cycle, rate, budget, factories):
     _contract(work, ["resources", "pwl-small", "--levels", "3", "--oracle", "separable", "--fast",
                      "--precision", precision, "--cycle-time", cycle, "--error-rate", rate,
@@ -202,10 +215,8 @@ def test_fuzz_decode_unparseable_files(tmp_path, text):
 ])
 def test_fuzz_cases_as_fresh_processes(tmp_path, args, status):
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    runs = [subprocess.run([sys.executable, "-m", "qtraj", *args], cwd=tmp_path, env=env, capture_output=True,
-                           text=True, timeout=300) for _ in range(2)]
-    for r in runs:
-        assert r.returncode == status, r.stderr
-        assert len(r.stderr.strip().splitlines()) <= 1 and "Traceback" not in r.stderr, r.stderr
-    assert runs[0].stderr == runs[1].stderr
+    r = subprocess.run([sys.executable, "-m", "qtraj", *args], cwd=tmp_path, env=env, capture_output=True,
+                       text=True, timeout=300)  # (the repeat is checked in-process above)
+    assert r.returncode == status, r.stderr
+    assert len(r.stderr.strip().splitlines()) <= 1 and "Traceback" not in r.stderr, r.stderr
     assert {p.name for p in tmp_path.iterdir()} <= {"f.qasm", "f.json"}
