@@ -515,8 +515,8 @@ def _render_checked(render: Callable[[Any], str], data: Any, where: str) -> str:
 
 
 def cmd_resources(args: argparse.Namespace) -> int:
+    from .estimation import estimate_resources
     from .problems.registry import get_problem
-    from .quantum.estimate import estimate_resources
     from .quantum.ft_model import FaultTolerantModel
 
     kw = {k: v for k, v in (("cycle_time_s", args.cycle_time), ("physical_error_rate", args.error_rate),
