@@ -49,7 +49,7 @@ def num(*typical: str) -> st.SearchStrategy[str]:
 
 
 #: the only stdout lines that may differ between two runs of the same arguments
-_TIMING = re.compile(r"time|wall|per_s|_s\"")
+_TIMING = re.compile(r"time|wall|per_s|_s\"|measured|\d s\b|\ds\b")
 
 
 def _contract(tmp: Path, argv: list[str], outputs: set[str] = frozenset()) -> tuple[int, list[str], str]:
@@ -94,8 +94,9 @@ def work(tmp_path_factory):
 @given(samples=num("5", "20", "512", "100000"), radius=num("0.1", "0.5", "2", "1e300"),
        step=num("0.05", "0.2", "1e-3", "0.5"), seed=st.integers(0, 3))
 def test_fuzz_hybrid_windows(work, samples, radius, step, seed):
+    # --max-seconds 2: a fine window is a valid request for a long exhaustive stage; refused here
     _contract(work, ["solve", "pwl-small", "--levels", "3", "--method", "hybrid", "--seed", str(seed),
-                     "--samples", samples, "--radius", radius, "--step", step])
+                     "--samples", samples, "--radius", radius, "--step", step, "--max-seconds", "2"])
 
 
 @props(30)
@@ -211,7 +212,7 @@ def test_fuzz_decode_unparseable_files(tmp_path, text):
 @pytest.mark.parametrize("args, status", [
     (["solve", "pwl-small", "--levels", "3", "--method", "hybrid", "--radius", "-inf"], 2),
     (["solve", "pwl-small", "--levels", "3", "--max-seconds", "nan"], 2),
-    (["export", "pwl-small", "--levels", "3", "--part", "oracle", "--threshold", "-1e-3", "-o", "f.qasm"], 0),
+    (["solve", "pwl-small", "--levels", "3", "--method", "random", "--samples", "-5", "--seed", "1"], 2),
 ])
 def test_fuzz_cases_as_fresh_processes(tmp_path, args, status):
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))

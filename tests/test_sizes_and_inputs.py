@@ -180,9 +180,15 @@ def test_separable_oracle_respects_max_value_bits():
     linear = np.array([1.0, 2.0, 3.0]) - P
     quadratic = 2 * P * np.triu(np.ones((3, 3)), 1)
     prob = QUBOProblem(linear, quadratic, P, name="penalty")
+    from qtraj.quantum.encoding import separable_cost
+    from qtraj.quantum.layout import ProductLayout
+
+    const, terms = prob.separable_terms()
     with pytest.raises(ValueBitsExceeded, match=r"^max_value_bits: the separable oracle's integer terms span"):
-        problem_cost(prob, None, "separable", None, 7)
-    cost = problem_cost(prob, None, "auto", None, 7)  # auto: the table oracle, within 7 value bits
+        separable_cost(ProductLayout(prob.space), const, terms, None, 7, exact_only=True)
+    coarse = problem_cost(prob, None, "separable", None, 7)  # a coarser resolution, within 7 value bits
+    assert coarse.kind == "separable" and coarse.value_bits <= 7 and coarse.resolution > 1
+    cost = problem_cost(prob, None, "auto", None, 7)  # auto, 3 index qubits: the table oracle, exact minimum
     assert cost.kind == "table" and cost.value_bits <= 7
     res = qtraj.solve(prob, "durr-hoyer", backend="aer", rng=3)
     V = prob.space.to_values(np.arange(prob.space.size))

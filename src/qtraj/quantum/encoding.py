@@ -59,6 +59,11 @@ def _steps(scaled: np.ndarray, resolution: float, what: str) -> np.ndarray:
     return out
 
 
+#: ``strategy="auto"`` takes the table oracle for integer separable costs that would need more
+#: than ``max_value_bits`` when the index register has at most this many qubits
+AUTO_TABLE_QUBITS = 16
+
+
 class ValueBitsExceeded(SizeLimitError):
     """A separable quantization that is exact only with more value qubits than ``max_value_bits``
     (a ``ValueError``; ``strategy="auto"`` then takes the table oracle)."""
@@ -242,8 +247,13 @@ def table_cost(layout: IndexLayout, costs: np.ndarray, resolution: float | None 
 
 
 def separable_cost(layout: ProductLayout, const: float, terms: list[Term],
-                   resolution: float | None = None, max_value_bits: int = 7) -> QuantizedCost:
+                   resolution: float | None = None, max_value_bits: int = 7, *,
+                   exact_only: bool = False) -> QuantizedCost:
     """Quantize a separable cost ``const + sum_t terms[t]`` term by term.
+
+    ``resolution=None``: 1 for integer terms whose total spread fits ``max_value_bits``;
+    wider integer terms get the coarser resolution that keeps within ``max_value_bits``
+    (``exact_only``: refused instead, :class:`ValueBitsExceeded`).
 
     Each term is shifted by its minimum and rounded: ``q_t = round((t - min t) / resolution)``.
     Infeasible entries and unused digit codes get ``P_t = q_hi - sum_{s != t} min q_s``, so any
@@ -282,12 +292,14 @@ def separable_cost(layout: ProductLayout, const: float, terms: list[Term],
         total = sum(spreads)
         if integral and total <= 2 ** (max_value_bits - 1) - 3:  # integer terms: resolution 1 is exact
             resolution = 1.0
-        elif integral:
+        elif integral and exact_only:
             need = twos_complement_bits(-int(total) - 1, int(total) + 1)
             raise ValueBitsExceeded(
                 f"max_value_bits: the separable oracle's integer terms span {total:.6g}, exact only with {need} "
                 f"value qubits, over max_value_bits={max_value_bits}; use strategy='table' (it saturates above "
                 f"the range), a coarser resolution=..., or max_value_bits={need}")
+        elif integral:  # integer terms too wide for max_value_bits: a coarser resolution that keeps within it
+            resolution = _auto_resolution(total, max_value_bits)
         elif layout.num_states <= 2**22:
             # isolate the minimum: rounding T terms moves a total by < T/2 steps, so steps of
             # (c2 - c1) / (T + 1) keep the cheapest state strictly below every other
@@ -358,12 +370,14 @@ def problem_cost(problem: Problem, layout: IndexLayout | None = None, strategy: 
             raise ValueError(f"strategy 'separable': problem {problem.name!r} has no separable structure on this layout")
         const, terms = sep
         assert isinstance(layout, ProductLayout)  # sep is None on any other layout
+        # auto, on a register small enough for a table oracle: integer terms too wide for
+        # max_value_bits take the table oracle (it saturates above the range, the minimum stays
+        # exact) rather than a coarser rounding of every term
+        small = auto and layout.num_qubits <= AUTO_TABLE_QUBITS
         try:
-            return separable_cost(layout, const, terms, resolution, max_value_bits)
+            return separable_cost(layout, const, terms, resolution, max_value_bits, exact_only=small)
         except ValueBitsExceeded:
-            if not auto:
-                raise
-            strategy = "table"  # auto: the table oracle saturates where the terms cannot be rounded exactly
+            strategy = "table"
     if strategy != "table":
         raise ValueError(f"strategy: expected 'table', 'separable' or 'auto', got {strategy!r}")
     check_memory(f"the cost table of {fmt_count(2**layout.num_qubits)} codes", 32.0 * 2.0**layout.num_qubits)
