@@ -184,10 +184,13 @@ def test_separable_oracle_respects_max_value_bits():
     from qtraj.quantum.layout import ProductLayout
 
     const, terms = prob.separable_terms()
+    lay = ProductLayout(prob.space)
     with pytest.raises(ValueBitsExceeded, match=r"^max_value_bits: the separable oracle's integer terms span"):
-        separable_cost(ProductLayout(prob.space), const, terms, None, 7, exact_only=True)
-    coarse = problem_cost(prob, None, "separable", None, 7)  # a coarser resolution, within 7 value bits
+        separable_cost(lay, const, terms, None, 7, integers="refuse")
+    coarse = separable_cost(lay, const, terms, None, 7, integers="coarse")  # within 7 value bits
     assert coarse.kind == "separable" and coarse.value_bits <= 7 and coarse.resolution > 1
+    exact = problem_cost(prob, None, "separable", None, 7)  # asked for by name: exact integers, 21 value bits
+    assert exact.resolution == 1 and exact.value_bits > 7
     cost = problem_cost(prob, None, "auto", None, 7)  # auto, 3 index qubits: the table oracle, exact minimum
     assert cost.kind == "table" and cost.value_bits <= 7
     res = qtraj.solve(prob, "durr-hoyer", backend="aer", rng=3)

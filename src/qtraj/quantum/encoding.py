@@ -248,12 +248,14 @@ def table_cost(layout: IndexLayout, costs: np.ndarray, resolution: float | None 
 
 def separable_cost(layout: ProductLayout, const: float, terms: list[Term],
                    resolution: float | None = None, max_value_bits: int = 7, *,
-                   exact_only: bool = False) -> QuantizedCost:
+                   integers: str = "exact") -> QuantizedCost:
     """Quantize a separable cost ``const + sum_t terms[t]`` term by term.
 
-    ``resolution=None``: 1 for integer terms whose total spread fits ``max_value_bits``;
-    wider integer terms get the coarser resolution that keeps within ``max_value_bits``
-    (``exact_only``: refused instead, :class:`ValueBitsExceeded`).
+    ``resolution=None``: 1 for integer terms whose total spread fits ``max_value_bits``.
+    Wider integer terms, by ``integers``: ``"exact"`` (default) resolution 1 all the same
+    (more value bits: the circuit size guards refuse what cannot be built or simulated),
+    ``"coarse"`` the coarser resolution that keeps within ``max_value_bits`` (the minimum
+    may then share its step), ``"refuse"`` :class:`ValueBitsExceeded`.
 
     Each term is shifted by its minimum and rounded: ``q_t = round((t - min t) / resolution)``.
     Infeasible entries and unused digit codes get ``P_t = q_hi - sum_{s != t} min q_s``, so any
@@ -292,7 +294,9 @@ def separable_cost(layout: ProductLayout, const: float, terms: list[Term],
         total = sum(spreads)
         if integral and total <= 2 ** (max_value_bits - 1) - 3:  # integer terms: resolution 1 is exact
             resolution = 1.0
-        elif integral and exact_only:
+        elif integral and integers == "exact":  # exact, however many value bits (the circuit guards size it)
+            resolution = 1.0
+        elif integral and integers == "refuse":
             need = twos_complement_bits(-int(total) - 1, int(total) + 1)
             raise ValueBitsExceeded(
                 f"max_value_bits: the separable oracle's integer terms span {total:.6g}, exact only with {need} "
@@ -373,9 +377,9 @@ def problem_cost(problem: Problem, layout: IndexLayout | None = None, strategy: 
         # auto, on a register small enough for a table oracle: integer terms too wide for
         # max_value_bits take the table oracle (it saturates above the range, the minimum stays
         # exact) rather than a coarser rounding of every term
-        small = auto and layout.num_qubits <= AUTO_TABLE_QUBITS
+        policy = "exact" if not auto else ("refuse" if layout.num_qubits <= AUTO_TABLE_QUBITS else "coarse")
         try:
-            return separable_cost(layout, const, terms, resolution, max_value_bits, exact_only=small)
+            return separable_cost(layout, const, terms, resolution, max_value_bits, integers=policy)
         except ValueBitsExceeded:
             strategy = "table"
     if strategy != "table":
