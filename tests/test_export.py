@@ -1,5 +1,6 @@
 """OpenQASM export: round trip into Qiskit, determinism, layouts, the committed reference circuits."""
 
+import hashlib
 import json
 import math
 import subprocess
@@ -342,7 +343,12 @@ def test_braket_dialect_is_the_standard_file_with_braket_names(tmp_path):
     prob = small()
     a, ra = export(prob, "search", 1.03, strategy="table", max_value_bits=4, path=tmp_path / "a.qasm")
     b, rb = export(prob, "search", 1.03, strategy="table", max_value_bits=4, dialect="braket", path=tmp_path / "b.qasm")
-    assert ra == rb and (tmp_path / "a.json").read_bytes() == (tmp_path / "b.json").read_bytes()  # one layout
+    # one layout, but for the seal of its own file (the SHA-256 of a.qasm or b.qasm)
+    ja, jb = (json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json"))
+    assert ja.pop("file_sha256") == hashlib.sha256(a.encode()).hexdigest()
+    assert jb.pop("file_sha256") == hashlib.sha256(b.encode()).hexdigest()
+    assert ja == jb and {k: v for k, v in ra.items() if k != "file_sha256"} == {k: v for k, v in rb.items()
+                                                                               if k != "file_sha256"}
     assert 'include "stdgates.inc";' in a and "include" not in b
     names = {"cx": "cnot", "sx": "v"}
     expect = []

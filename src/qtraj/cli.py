@@ -582,7 +582,7 @@ def build_parser() -> argparse.ArgumentParser:
     pe.add_argument("--format", choices=["qasm2", "qasm3"], default="qasm3")
     pe.add_argument("--dialect", choices=["standard", "braket"], default="standard",
                     help="OpenQASM 3 dialect: standard (stdgates.inc: Qiskit, the reference parser) or braket "
-                    "(Amazon Braket's built-in gates, no include); the JSON layout is the same")
+                    "(Amazon Braket's built-in gates, no include); the JSON layout is the same but for its file_sha256")
     pe.add_argument("-o", "--output", required=True, help="FILE.qasm (FILE.json is written beside it)")
     pe.set_defaults(func=cmd_export)
 

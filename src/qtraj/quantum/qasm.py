@@ -10,7 +10,7 @@ qubit order) and the value each code stands for (``null`` for unused codes), the
 register and its sign qubit, the ancillas, the threshold and the quantization, and how
 many states the oracle marks.
 
-Dialects (OpenQASM 3 only; the JSON layout is the same for every dialect):
+Dialects (OpenQASM 3 only; the JSON layout is the same for every dialect but for its file_sha256, the seal of its own file):
 
 * ``standard``: ``include "stdgates.inc"`` and its gate names (Qiskit, the OpenQASM 3
   reference parser, any toolchain that ships the specification's ``stdgates.inc``);
