@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from typing import Any
 
 from .._validation import check_float, check_int
@@ -49,13 +50,15 @@ from ..quantum.counts import (
     ArithmeticOracle,
     GateCounts,
     arithmetic_counts,
-    arithmetic_iterate,
     arithmetic_model,
+    arithmetic_oracle_circuit,
     arithmetic_precision,
+    circuit_gate_counts,
     counts_dict,
     layout_prep_counts,
     oracle_counts,
     run_counts,
+    with_diffusion,
 )
 from ..quantum.ft_model import T_PER_TOFFOLI, FaultTolerantModel, FTTime, t_per_rotation
 from ..quantum.layout import ProductLayout
@@ -83,6 +86,41 @@ def arithmetic_oracle(problem: Problem, best_two: Sequence[Sequence[int]] | None
         pair = _best_two(problem)["digits"] if best_two is None else best_two
         precision = arithmetic_precision(problem, pair)
     return arithmetic_counts(problem, precision)
+
+
+def _check_estimators(estimator: str | Sequence[str]) -> tuple[str, ...]:
+    """The external estimators asked for (``builtin`` is always run)."""
+    from .estimators import ESTIMATORS
+
+    names = (estimator,) if isinstance(estimator, str) else tuple(estimator)
+    out = []
+    for e in names:
+        for part in str(e).split(","):
+            part = part.strip()
+            if part not in ESTIMATORS:
+                raise ValueError(f"estimator: unknown {part!r}; expected one or more of {', '.join(ESTIMATORS)}")
+            if part != "builtin" and part not in out:
+                out.append(part)
+    return tuple(out)
+
+
+def _external(o: OracleEstimate, ests: Sequence[str], model: FaultTolerantModel,
+              params: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Each external estimator on the run counts of ``o`` (an estimator's refusal is recorded, not raised)."""
+    from .estimators import LogicalCounts, physical_estimate
+
+    res: dict[str, dict[str, Any]] = {}
+    for e in ests:
+        res[e] = {}
+        for key in ("to_find", "spent"):
+            try:
+                pe = physical_estimate(LogicalCounts.from_run(o, key), e, model=model, params=params.get(e))
+                res[e][key] = pe.to_dict()
+            except ImportError:
+                raise
+            except Exception as exc:  # noqa: BLE001 - an external estimator's refusal, reported per run
+                res[e][key] = {"error": f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
+    return res
 
 
 def _check_families(oracle: str | Sequence[str] | None) -> tuple[str, ...]:
@@ -155,32 +193,92 @@ def _circuit_estimate(problem: Problem, family: str, calls: Mapping[str, Any], m
                    cm.prep.counts, inc, calls, model, precision, details, first)
 
 
+def _arith_circuit(problem: Problem) -> tuple[Any, GateCounts, dict[str, Any]] | str:
+    """The family's reversible cost built into the arithmetic threshold oracle and counted, or why not.
+
+    Only through the declaration: a problem declaring ``"arithmetic"`` whose
+    :meth:`~qtraj.problems.base.Problem.reversible_cost` builds (``ValueError`` or
+    ``NotImplementedError`` from it: the reason is returned)."""
+    if not problem.supports("arithmetic"):
+        return f"{type(problem).__name__} does not declare the capability 'arithmetic'"
+    try:
+        rc = problem.reversible_cost()
+    except (ValueError, NotImplementedError) as exc:
+        return str(exc)
+    circ = arithmetic_oracle_circuit(rc)
+    gc, det = circuit_gate_counts(circ)
+    try:
+        from ..quantum import arithmetic as _generic  # type: ignore[attr-defined,unused-ignore]  # noqa: F401
+        builder = "qtraj.quantum.arithmetic.ArithmeticOracleGate"
+    except ImportError:
+        builder = "qtraj.quantum.counts: U, the carry comparison [c < t], CZ kickback, U^dagger (no used-code flags)"
+    det.update(builder=builder, word_bits=int(rc.word_bits), fraction_bits=int(rc.fraction_bits),
+               reversible_cost=dict(rc.info()))
+    return rc, gc, det
+
+
 def _arith_estimate(problem: Problem, calls: Mapping[str, Any], model: FaultTolerantModel, precision: float | None,
                     classical: Mapping[str, Any], best_two: Sequence[Sequence[int]] | None,
-                    reference: Sequence[float] | None) -> OracleEstimate:
+                    reference: Sequence[float] | None, max_circuit_toffolis: float) -> OracleEstimate:
+    """The arithmetic oracle counted from its circuit where the family builds one (and the model prices it at no
+    more than ``max_circuit_toffolis``), else from the family's cost model; both side by side where both exist."""
+    layout = ProductLayout(problem.space)
+    n = layout.num_qubits
+    ar: ArithmeticOracle | None = None
+    why_model = None
+    how = None
     try:
         arithmetic_model(problem)
     except ValueError as exc:
-        return OracleEstimate(family="arithmetic", available=False, reason=str(exc).split(": ", 1)[-1])
-    if best_two is None:
-        found = _best_two(problem, reference=reference, classical=classical)
-        pair, how = found["digits"], found["how"]
+        why_model = str(exc).split(": ", 1)[-1]
+    if why_model is None:
+        if best_two is None:
+            found = _best_two(problem, reference=reference, classical=classical)
+            pair, how = found["digits"], found["how"]
+        else:
+            pair, how = [list(map(int, s)) for s in best_two], "given"
+        ar = arithmetic_oracle(problem, precision=arithmetic_precision(problem, pair))
+    built: tuple[Any, GateCounts, dict[str, Any]] | str
+    if ar is not None and ar.toffolis > max_circuit_toffolis:
+        built = (f"not built: the model prices the oracle at {ar.toffolis:,} Toffolis, above max_circuit_toffolis = "
+                 f"{max_circuit_toffolis:,.0f}")
     else:
-        pair, how = [list(map(int, s)) for s in best_two], "given"
-    ar = arithmetic_oracle(problem, precision=arithmetic_precision(problem, pair))
-    layout = ProductLayout(problem.space)
-    call, prep_c, n = arithmetic_iterate(ar, layout_prep_counts(layout), layout.num_qubits)
-    anc = max(ar.workspace_qubits, n - 2)
+        built = _arith_circuit(problem)
+    if ar is None and isinstance(built, str):
+        return OracleEstimate(family="arithmetic", available=False, reason=why_model)
+    prep = layout_prep_counts(layout)
+    details: dict[str, Any] = {"diffusion": "A^dagger, X, a multi-controlled Z from n - 2 temporary ANDs (Gidney 2018), X, A"}
+    if ar is not None:
+        details.update({"word_bits": ar.word_bits, "fraction_bits": ar.fraction_bits, "integer_bits": ar.integer_bits,
+                        "precision_from": how, "best_two": ar.precision, "toffolis_by_operation": ar.breakdown,
+                        "construction": ar.construction, "cnots_and_depth": (
+                            f"a model: {ArithmeticOracle.CX_PER_TOFFOLI} CNOTs and {ArithmeticOracle.LAYERS_PER_TOFFOLI} "
+                            "logical layers per Toffoli of the ripple-carry steps")})
+    if isinstance(built, str):
+        assert ar is not None
+        details["circuit"] = built
+        call, prep_c = with_diffusion(ar.counts(), prep, n), prep
+        anc = max(ar.workspace_qubits, n - 2)
+        source, oracle_c = "cost model", ar.counts()
+    else:
+        _, oracle_c, det = built
+        details["circuit"] = det
+        call, prep_c = with_diffusion(oracle_c, prep, n), prep
+        anc = max(det["qubits"] - n, n - 2)
+        source = "circuit"
+        if ar is not None:
+            m = arithmetic_model(problem)
+            tof_same, _, ws_same = m.toffolis(det["word_bits"], det["fraction_bits"], n)
+            details["model_vs_circuit"] = {
+                "circuit_toffolis": oracle_c.toffolis, "circuit_qubits": det["qubits"],
+                "model_toffolis_at_circuit_width": tof_same, "model_qubits_at_circuit_width": n + ws_same,
+                "circuit_over_model_toffolis": oracle_c.toffolis / tof_same if tof_same else math.inf,
+                "model_toffolis_at_model_width": ar.toffolis, "model_word_bits": ar.word_bits,
+                "circuit_word_bits": det["word_bits"]}
     inc = {"depth": float(call.depth), "rotation": float(call.rotation_depth), "t": float(call.t_depth),
            "toffoli": float(call.toffoli_depth)}
-    details = {"word_bits": ar.word_bits, "fraction_bits": ar.fraction_bits, "integer_bits": ar.integer_bits,
-               "precision_from": how, "best_two": ar.precision, "toffolis_by_operation": ar.breakdown,
-               "construction": ar.construction, "cnots_and_depth": (
-                   f"a model: {ArithmeticOracle.CX_PER_TOFFOLI} CNOTs and {ArithmeticOracle.LAYERS_PER_TOFFOLI} logical "
-                   "layers per Toffoli of the ripple-carry steps"),
-               "diffusion": "A^dagger, X, a multi-controlled Z from n - 2 temporary ANDs (Gidney 2018), X, A"}
-    return _finish("arithmetic", "cost model", {"index": n, "value": 0, "ancilla": anc, "total": n + anc}, call,
-                   ar.counts(), prep_c, inc, calls, model, precision, details)
+    return _finish("arithmetic", source, {"index": n, "value": 0, "ancilla": anc, "total": n + anc}, call,
+                   oracle_c, prep_c, inc, calls, model, precision, details)
 
 
 def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | None = None, *,
@@ -188,7 +286,9 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
                        calls: Mapping[str, Any] | Any | None = None, classical: Mapping[str, Any] | float | None = None,
                        seeds: int = 100, exact_table: bool = True, max_table_qubits: int = MAX_TABLE_QUBITS,
                        best_two: Sequence[Sequence[int]] | None = None, reference: Sequence[float] | None = None,
-                       max_classical_seconds: float = 60.0) -> ResourceEstimate:
+                       max_classical_seconds: float = 60.0, estimator: str | Sequence[str] = "builtin",
+                       estimator_params: Mapping[str, Mapping[str, Any]] | None = None,
+                       max_circuit_toffolis: float = 1e5) -> ResourceEstimate:
     """Logical resources of Method IV on ``problem`` per oracle family, per call and per run, and the wall time.
 
     ``problem``: a :class:`~qtraj.problems.base.Problem` or a preset name. ``oracle``: a family
@@ -202,7 +302,17 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
     :func:`~qtraj.estimation.classical_time.measure_classical` dict (default: measured now). ``exact_table=False`` counts the
     table oracle generically (fast; an upper bound). ``best_two`` / ``reference``: the digits of
     the grid's best two states, or the best state's values, for the arithmetic oracle's width
-    (default: found, see :func:`~qtraj.estimation.classical_time.best_two`).
+    (default: found, see :func:`~qtraj.estimation.classical_time.best_two`). ``estimator``:
+    ``builtin`` (the wall time of ``model``, always reported) and any of ``qsharp``,
+    ``qualtran`` (:mod:`qtraj.estimation.estimators`: the same run counts through the Azure
+    Quantum Resource Estimator or Qualtran's Gidney–Fowler model, in each family's
+    ``external``); ``estimator_params``: per external estimator its parameters (default its
+    own defaults). The arithmetic oracle is **counted from its circuit** (the family's
+    :meth:`~qtraj.problems.base.Problem.reversible_cost` built into the threshold oracle and
+    transpiled as the export writes it: ``source: "circuit"``, the counts in
+    ``details["circuit"]`` and the model beside them in ``details["model_vs_circuit"]``)
+    wherever it builds and the model prices it at no more than ``max_circuit_toffolis``
+    Toffolis; beyond, or where the family builds none, the model (``source: "cost model"``).
     """
     from ..problems.registry import get_problem
 
@@ -211,12 +321,14 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
     if not isinstance(problem, Problem):
         raise TypeError(f"problem: expected a qtraj Problem or a preset name, got {type(problem).__name__}")
     fams = _check_families(oracle)
+    ests = _check_estimators(estimator)
     if precision is not None:
         precision = check_float("precision", precision, minimum=0.0, maximum=1.0, open_minimum=True)
     model = FaultTolerantModel() if model is None else model
     if not isinstance(model, FaultTolerantModel):
         raise TypeError(f"model: expected a FaultTolerantModel, got {type(model).__name__}")
     seeds = check_int("seeds", seeds, 1)
+    max_circuit_toffolis = check_float("max_circuit_toffolis", max_circuit_toffolis, minimum=0.0)
     layout = ProductLayout(problem.space)
     cl: dict[str, Any]
     if classical is None:
@@ -230,9 +342,12 @@ def estimate_resources(problem: Problem | str, oracle: str | Sequence[str] | Non
     out: dict[str, OracleEstimate] = {}
     for fam in fams:
         if fam == "arithmetic":
-            out[fam] = _arith_estimate(problem, dh, model, precision, cl, best_two, reference)
+            out[fam] = _arith_estimate(problem, dh, model, precision, cl, best_two, reference, max_circuit_toffolis)
         else:
             out[fam] = _circuit_estimate(problem, fam, dh, model, precision, cl, exact_table, max_table_qubits)
+    for fam, o in list(out.items()):
+        if o.available and ests:
+            out[fam] = replace(o, external=_external(o, ests, model, estimator_params or {}))
     notes = [TABLE_NOTE] if "table" in fams else []
     classical_json = {k: v for k, v in cl.items() if k != "result"}
     return ResourceEstimate(problem=problem.name, N=int(problem.space.size), levels=tuple(problem.space.levels),

@@ -93,7 +93,7 @@ from .records import (
     WindowCheck,
 )
 
-__all__ = ["reproduce", "compute_sections", "compute_resources", "Config", "CERTIFIED_I", "paper_epsilon", "RESOURCE_PRESETS"]
+__all__ = ["reproduce", "compute_sections", "Config", "CERTIFIED_I", "paper_epsilon", "RESOURCE_PRESETS"]
 
 #: Example I's grid optimum, certified by the isoperimetric branch and bound (25 minutes
 #: here; ``reproduce(certify=True)`` reruns it). Without ``certify`` the run checks this
@@ -258,7 +258,8 @@ def _stage_fields(results: list[SearchResult], N: int, found: Callable[[SearchRe
         "N": N, "backend": "ideal", "seeds": len(results),
         **calls_summary([found(r) for r in results], [to_find(r) for r in results],
                         [r.oracle_calls for r in results]),
-        "mean_nfev": float(np.mean([r.nfev for r in results])),
+        # the rounds' look-ups: the tabulated costs (the subset, the refined grid) are added by the table
+        "mean_nfev": float(np.mean([r.nfev - r.info.get("cost_evals", {}).get("tabulation", 0) for r in results])),
         "paper_formula": paper_formula,
         "time": _spread([r.fun for r in results]),
     }
@@ -732,12 +733,8 @@ def _crossovers(name: str, est: Any, quick: bool = False) -> list[Crossover]:
     return out
 
 
-def compute_resources(cfg: Config, sec: Sections) -> ResourcesSection:
-    """Section 5: every instance of :data:`RESOURCE_PRESETS` priced per oracle family, scanned in N, crossed."""
-    return _resources(cfg, _Log(False, 1), sec)
-
-
 def _resources(cfg: Config, log: _Log, sec: Sections) -> ResourcesSection:
+    """Section 5: every instance of :data:`RESOURCE_PRESETS` priced per oracle family, scanned in N, crossed."""
     from ..estimation import TABLE_NOTE, estimate_resources
     from ..quantum.ft_model import FaultTolerantModel
 

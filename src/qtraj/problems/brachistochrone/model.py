@@ -84,11 +84,11 @@ class Cycloid:
             f = mid - np.sin(mid) - u
             lo = np.where(f < 0, mid, lo)
             hi = np.where(f < 0, hi, mid)
-        return 0.5 * (lo + hi)
+        return np.asarray(0.5 * (lo + hi), dtype=float)
 
     def y(self, x: Any) -> FloatArray:
         """The cycloid's height at abscissa ``x``."""
-        return self.y0 - self.radius * (1 - np.cos(self.theta_of_x(x)))
+        return np.asarray(self.y0 - self.radius * (1 - np.cos(self.theta_of_x(x))), dtype=float)
 
 
 @dataclass(frozen=True)
@@ -342,7 +342,8 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
     checks that its finalists include every state within ``batch_rtol`` of the best.
     """
 
-    #: the cycloid, figures, and the arithmetic oracle's cost model (:meth:`arithmetic_model`)
+    #: the cycloid, figures, the arithmetic oracle's cost model (:meth:`arithmetic_model`) and
+    #: its circuit (:meth:`reversible_cost`)
     capabilities = frozenset({"reference", "figures", "arithmetic"})
     exhaustive_rate = 8e6
     parallel_inside = True
@@ -394,6 +395,17 @@ class PolynomialBrachistochrone(_BrachistochroneBase):
 
     def path(self, values: Sequence[float]) -> Chebyshev:
         return self.family.path(values)
+
+    def reversible_cost(self, fraction_bits: int | None = None, **options: Any) -> Any:
+        """The batch cost as a reversible fixed-point circuit (capability ``"arithmetic"``):
+        a :class:`~.arithmetic.BrachistochroneReversibleCost` (options: ``tolerance``,
+        ``cap_factor``; see :mod:`.arithmetic`)."""
+        from .arithmetic import BrachistochroneReversibleCost
+
+        unknown = set(options) - {"tolerance", "cap_factor"}
+        if unknown:
+            raise TypeError(f"reversible_cost: unknown option(s) {sorted(unknown)} (accepted: fraction_bits, tolerance, cap_factor)")
+        return BrachistochroneReversibleCost(self, fraction_bits, **options)
 
     def cost_values(self, values: np.ndarray) -> np.ndarray:
         v = np.asarray(values, dtype=float)
