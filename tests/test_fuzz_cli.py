@@ -103,7 +103,8 @@ def test_fuzz_hybrid_windows(work, samples, radius, step, seed):
 @given(max_seconds=num("1", "60", "1e9", "1e-9"), top_k=num("1", "3", "1000000000"),
        finalists=num("1", "16", "10000"), chunk=num("1", "7", "4096"))
 def test_fuzz_exhaustive_options(work, max_seconds, top_k, finalists, chunk):
-    _contract(work, ["solve", "pwl-small", "--levels", "3", "--json", "--max-seconds", max_seconds,
+    _contract(work, ["solve", "pwl-small", "--levels", "3", "--method", "exhaustive", "--json",
+                     "--max-seconds", max_seconds,
                      "--top-k", top_k, "--finalists", finalists, "--chunk-size", chunk])
 
 
@@ -211,7 +212,7 @@ def test_fuzz_decode_unparseable_files(tmp_path, text):
 # ---------------------------------------------------------------- a few fresh processes
 @pytest.mark.parametrize("args, status", [
     (["solve", "pwl-small", "--levels", "3", "--method", "hybrid", "--radius", "-inf"], 2),
-    (["solve", "pwl-small", "--levels", "3", "--max-seconds", "nan"], 2),
+    (["solve", "pwl-small", "--levels", "3", "--method", "exhaustive", "--max-seconds", "nan"], 2),
     (["solve", "pwl-small", "--levels", "3", "--method", "random", "--samples", "-5", "--seed", "1"], 2),
 ])
 def test_fuzz_cases_as_fresh_processes(tmp_path, args, status):

@@ -52,7 +52,7 @@ def write_files(files, **kw):
     return out
 io.write_files = write_files
 import qtraj.cli as cli
-sys.argv = ["qtraj", "solve", "paper-moon", "--levels", "3", "--plot", "m.png"]
+sys.argv = ["qtraj", "solve", "paper-moon", "--levels", "3", "--method", "exhaustive", "--plot", "m.png"]
 cli.main()
 """
 
@@ -68,7 +68,8 @@ def test_sigterm_during_the_figures_is_143_and_leaves_nothing(tmp_path):
 
 
 def test_sigterm_during_a_search_is_143_with_one_line(tmp_path):
-    proc = subprocess.Popen([sys.executable, "-m", "qtraj", "solve", "paper-A", "--levels", "161", "--no-progress"],
+    proc = subprocess.Popen([sys.executable, "-m", "qtraj", "solve", "paper-A", "--levels", "161", "--method", "exhaustive",
+                             "--no-progress"],
                             cwd=tmp_path, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             preexec_fn=sigint_default)
     time.sleep(4.0)

@@ -83,10 +83,10 @@ def test_refine_never_overflows():
 
 # ------------------------------------------------------------------ every numeric option
 @pytest.mark.parametrize("args, msg", [
-    (("solve", "paper-I", "--max-seconds", "nan"), "max_seconds: expected a finite number > 0.0"),
-    (("solve", "paper-I", "--max-seconds", "-inf"), "max_seconds: expected a finite number"),
-    (("solve", "paper-D", "--degree", "1000000"), "degree: expected an integer in [2, 40], got 1000000"),
-    (("solve", "paper-D", "--degree", "1000"), "degree: expected an integer in [2, 40]"),
+    (("solve", "paper-I", "--method", "exhaustive", "--max-seconds", "nan"), "max_seconds: expected a finite number > 0.0"),
+    (("solve", "paper-I", "--method", "exhaustive", "--max-seconds", "-inf"), "max_seconds: expected a finite number"),
+    (("solve", "paper-D", "--method", "exhaustive", "--degree", "1000000"), "degree: expected an integer in [2, 40], got 1000000"),
+    (("solve", "paper-D", "--method", "exhaustive", "--degree", "1000"), "degree: expected an integer in [2, 40]"),
     (("solve", "paper-G", "--method", "branch-and-bound", "--chords", "100000000"), "chords: expected an integer in [8, 4096]"),
     (("solve", "paper-G", "--method", "branch-and-bound", "--capacity", "100000000000"), "capacity: expected an integer in [1,"),
     (("solve", "paper-A", "--levels", "3", "--method", "durr-hoyer", "--backend", "ideal", "--budget", "1e300"),
@@ -212,7 +212,7 @@ def test_moon_panel_files_are_checked_before_the_search(capsys, tmp_path, monkey
     monkeypatch.chdir(tmp_path)
     (tmp_path / "m_v_t.png").mkdir()
     t = time.perf_counter()
-    status, _, err = run(capsys, "solve", "paper-moon", "--levels", "3", "--plot", "m.png")
+    status, _, err = run(capsys, "solve", "paper-moon", "--levels", "3", "--method", "exhaustive", "--plot", "m.png")
     assert status == 2 and "m_v_t.png: it is a folder" in err
     assert time.perf_counter() - t < 15  # refused before the search (building the preset is the slow part)
     prob = get_problem("paper-moon", levels=3)
