@@ -13,11 +13,53 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-__all__ = ["caused_by_interrupt", "interruptible"]
+__all__ = ["caused_by_interrupt", "interruptible", "Terminated", "terminate_as_interrupt", "interrupt_of",
+           "received_signal"]
 
 
-def caused_by_interrupt(exc: BaseException) -> bool:
-    """Whether ``exc`` is a ``KeyboardInterrupt`` or has one in its cause / context chain."""
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C (a ``KeyboardInterrupt``) so that every ``finally`` and
+    cleanup runs: temporary files and staging folders are removed, nothing half-written stays."""
+
+
+#: the signals the command's handlers received (SIGINT, SIGTERM), in order
+_RECEIVED: list[int] = []
+
+
+def _on_signal(signum: int, frame: object) -> None:
+    import signal
+
+    _RECEIVED.append(signum)
+    raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+
+
+def terminate_as_interrupt() -> None:
+    """Make SIGTERM raise :class:`Terminated` and SIGINT ``KeyboardInterrupt`` in the main thread,
+    and remember that they came (the ``qtraj`` command only): an exception that a library
+    makes of the interrupt (Qiskit's transpiler reports a ``TranspilerError`` without the
+    ``KeyboardInterrupt`` in its chain) is still recognised by :func:`received_signal`.
+    A SIGINT that the process was started with ignored stays ignored."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+    signal.signal(signal.SIGTERM, _on_signal)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _on_signal)
+
+
+def received_signal() -> KeyboardInterrupt | None:
+    """The interrupt the command's handlers received, if any (:class:`Terminated` for SIGTERM)."""
+    import signal
+
+    if not _RECEIVED:
+        return None
+    return Terminated() if signal.SIGTERM in _RECEIVED else KeyboardInterrupt()
+
+
+def interrupt_of(exc: BaseException) -> KeyboardInterrupt | None:
+    """The ``KeyboardInterrupt`` (or :class:`Terminated`) behind ``exc``, if any (see :func:`caused_by_interrupt`)."""
     stack: list[BaseException] = [exc]
     seen: set[int] = set()
     while stack:
@@ -26,9 +68,14 @@ def caused_by_interrupt(exc: BaseException) -> bool:
             continue
         seen.add(id(e))
         if isinstance(e, KeyboardInterrupt):
-            return True
+            return e
         stack.extend(x for x in (e.__cause__, e.__context__) if x is not None)
-    return False
+    return None
+
+
+def caused_by_interrupt(exc: BaseException) -> bool:
+    """Whether ``exc`` is a ``KeyboardInterrupt`` or has one in its cause / context chain."""
+    return interrupt_of(exc) is not None
 
 
 @contextmanager
@@ -43,6 +90,7 @@ def interruptible() -> Iterator[None]:
     except KeyboardInterrupt:
         raise
     except Exception as exc:
-        if caused_by_interrupt(exc):
-            raise KeyboardInterrupt from None
+        kb = interrupt_of(exc)
+        if kb is not None:
+            raise (Terminated() if isinstance(kb, Terminated) else KeyboardInterrupt()) from None
         raise

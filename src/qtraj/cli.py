@@ -26,7 +26,9 @@ Exit statuses (every error is one line on stderr, ``qtraj: error: ...``, no trac
   suffix, an existing file qtraj would not replace). Output paths are checked before any
   computing;
 * 130: interrupted (Ctrl-C): ``qtraj: interrupted``, also when the interrupt lands
-  inside a compiled (numba) kernel.
+  inside a compiled (numba) kernel;
+* 143: terminated (SIGTERM, e.g. ``kill`` or a job scheduler): ``qtraj: terminated``. SIGTERM
+  is handled like Ctrl-C: temporary files and staging folders are removed first.
 
 Any other exception is a bug in qtraj and propagates with its traceback (status 1).
 Files are written atomically (:mod:`qtraj._io`): a failed or interrupted command leaves
@@ -50,6 +52,15 @@ if TYPE_CHECKING:
 EXIT_FAILURE = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143  # 128 + SIGTERM, as a shell reports a process that SIGTERM ended
+
+
+def _quiet_exit(status: int) -> None:
+    """End the process now, without waiting for simulator or worker threads (the resource
+    tracker a local Dask cluster starts is told not to warn: :func:`qtraj._cluster.open_client`)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -262,12 +273,17 @@ def cmd_solve(args: argparse.Namespace) -> int:
         if not problem.supports("figures"):
             raise ValueError(f"--plot: no figure defined for problem {problem.name!r}")
         _check_plot_path(args.plot)
+        from ._io import check_output_file
+
+        for extra in problem.plot_files(args.plot)[1:]:  # the files written beside it (moon: its panels)
+            check_output_file(extra, "--plot", ".png")
     if getattr(args, "cluster", None):
         if "client" not in METHODS[args.method].option_names:
             takes = ", ".join(m.name for m in METHODS.values() if "client" in m.option_names)
             raise ValueError(f"--cluster does not apply to method {args.method!r} (only {takes})")
-        from ._cluster import open_client, require_distributed
+        from ._cluster import open_client, parse_cluster_spec, require_distributed
 
+        parse_cluster_spec(args.cluster)  # before the search and before Dask starts
         try:
             require_distributed()
         except ImportError as exc:  # one line, naming the extra
@@ -425,18 +441,11 @@ def cmd_export_reference(args: argparse.Namespace) -> int:
 
 
 def _read_json(path: str) -> Any:
-    """A JSON input file; a missing, non-JSON or non-UTF-8 file is bad usage (``ValueError``)."""
-    from pathlib import Path
+    """A JSON input file; a missing, non-JSON or non-UTF-8 file, duplicate keys or deep nesting
+    is bad usage (``ValueError``; :func:`qtraj._io.read_json`)."""
+    from ._io import read_json
 
-    p = Path(path)
-    if not p.is_file():
-        raise ValueError(f"{path}: no such file")
-    try:
-        return json.loads(p.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not JSON ({exc})") from None
-    except UnicodeDecodeError:
-        raise ValueError(f"{path}: not JSON (not UTF-8 text)") from None
+    return read_json(path)
 
 
 def _int_list(v: Any) -> bool:
@@ -445,10 +454,13 @@ def _int_list(v: Any) -> bool:
 
 def _check_layout(rec: Any, path: str) -> dict[str, Any]:
     """The fields of a layout that :func:`~qtraj.quantum.decode.decode_counts` reads, checked."""
+    from .quantum.decode import check_layout, verify_pair
     from .quantum.qasm import is_layout
 
     if not is_layout(rec):
         raise ValueError(f"{path}: not a qtraj layout (the JSON file `qtraj export` writes beside FILE.qasm)")
+    check_layout(rec, path)  # strides, values, qubits: a layout that cannot be one
+    verify_pair(path, rec)  # the circuit file beside it is the one this layout was written with
     variables = rec.get("variables")
     if not (isinstance(variables, list) and variables and all(
             isinstance(v, dict) and isinstance(v.get("name"), str) and _int_list(v.get("qubits"))
@@ -513,14 +525,12 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
         from .reproduce import render_markdown
 
+        md = check_output_file(Path(out) / "reproduction.md", "--out")
         src = Path(out) / "data" / "reproduction.json"
         if not src.is_file():
             raise ValueError(f"--render: {src} not found; run `qtraj reproduce --out {out}` first")
-        md = check_output_file(Path(out) / "reproduction.md", "--out")
         data = _read_json(str(src))
-        if not isinstance(data, dict):
-            raise ValueError(f"{src}: expected the JSON object `qtraj reproduce` writes")
-        write_file(md, render_markdown(data))
+        write_file(md, _render_checked(render_markdown, data, str(src)))
         print(f"wrote {md} from {src}", file=sys.stderr)
         return 0
     from .reproduce.compute import OUTPUT_ENTRIES
@@ -534,6 +544,30 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     reproduce(out, quick=args.quick, seeds=args.seeds, aer_seeds=args.aer_seeds, certify=args.certify,
               progress=args.progress, command=" ".join(parts))
     return 0
+
+
+#: the sections of ``data/reproduction.json`` and their JSON types
+_REPRODUCTION_SECTIONS = {"brachistochrone": dict, "quantum": dict, "isoperimetric": dict, "moon": dict,
+                          "discrepancies": list, "figures": dict, "meta": dict}
+
+
+def _render_checked(render: Callable[[Any], str], data: Any, where: str) -> str:
+    """``render(data)`` for reproduction data read from a file: its sections' types checked
+    first, and any value the records cannot read (a tampered or truncated file) reported in
+    one line naming the file, as bad input (``ValueError``)."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{where}: expected the JSON object `qtraj reproduce` writes")
+    for key, kind in _REPRODUCTION_SECTIONS.items():
+        if not isinstance(data.get(key), kind):
+            raise ValueError(f"{where}: malformed reproduction data: {key!r} must be a JSON "
+                             f"{'object' if kind is dict else 'array'}, got {type(data.get(key)).__name__}")
+    if data.get("resources") is not None and not isinstance(data["resources"], dict):
+        raise ValueError(f"{where}: malformed reproduction data: 'resources' must be a JSON object or null")
+    try:
+        return render(data)
+    except (TypeError, AttributeError, KeyError, IndexError, ValueError, OverflowError) as exc:
+        raise ValueError(f"{where}: malformed reproduction data ({type(exc).__name__}: {_one_line(exc)}); "
+                         "regenerate it with `qtraj reproduce`") from None
 
 
 #: ``qtraj solve`` on a terminal says once, after this many seconds, that a first run also compiles kernels
@@ -643,7 +677,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "processes, started and closed here) or tcp://HOST:PORT (a running scheduler) "
                     "[exhaustive, branch-and-bound]")
     ps.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
-    ps.add_argument("--plot", metavar="FILE.png", help="save the result's figures (moon landing: h(t), v(t), h-v, m(t))")
+    ps.add_argument("--plot", metavar="FILE.png", help="save the result's figures (moon landing: the 2 x 2 figure, and its panels h(t), v(t), h-v, m(t) "
+                    "beside it as FILE_h_t.png, FILE_v_t.png, FILE_h_v.png, FILE_m_t.png, replaced if present)")
     ps.set_defaults(func=cmd_solve)
 
     pe = sub.add_parser("export", help="write a circuit as OpenQASM plus a JSON layout")
@@ -674,7 +709,7 @@ def build_parser() -> argparse.ArgumentParser:
     pe.add_argument("--format", choices=["qasm2", "qasm3"], default="qasm3", help="OpenQASM version (default qasm3)")
     pe.add_argument("--dialect", choices=["standard", "braket"], default="standard",
                     help="OpenQASM 3 dialect: standard (stdgates.inc: Qiskit, the reference parser) or braket "
-                    "(Amazon Braket's built-in gates, no include); the JSON layout is the same")
+                    "(Amazon Braket's built-in gates, no include); the JSON layout is the same but for its file_sha256")
     pe.add_argument("-o", "--output", required=True, metavar="FILE.qasm", help="the circuit file (FILE.json, its "
                     "layout, is written beside it)")
     pe.set_defaults(func=cmd_export)
@@ -757,25 +792,60 @@ def _close_progress_bars() -> None:
             pass
 
 
+def _negative_values(argv: Sequence[str]) -> list[str]:
+    """``--flag -1e-3`` as ``--flag=-1e-3``: a negative number after a long option is its value.
+
+    argparse takes ``-1e-3``, ``-inf`` or ``-1,2`` for an option (only plain ``-5`` and ``-0.5``
+    count as numbers for it); no qtraj option or preset name looks like a number.
+    """
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        nxt = argv[i + 1] if i + 1 < len(argv) else None
+        if a.startswith("--") and "=" not in a and a != "--" and nxt is not None and nxt.startswith("-") \
+                and _is_number_list(nxt):
+            out.append(f"{a}={nxt}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def _is_number_list(text: str) -> bool:
+    try:
+        for p in text.split(","):
+            float(p)
+    except ValueError:
+        return False
+    return True
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``qtraj`` command; returns its exit status (see the module docstring)."""
-    from ._interrupt import caused_by_interrupt
+    from ._interrupt import Terminated, interrupt_of, received_signal, terminate_as_interrupt
 
+    if argv is None:  # the command itself: SIGTERM ends it like Ctrl-C (cleanup runs), with status 143
+        terminate_as_interrupt()
     try:
         parser = build_parser()
-        args = parser.parse_args(argv)
+        args = parser.parse_args(_negative_values(list(sys.argv[1:] if argv is None else argv)))
         return int(args.func(args) or 0)
     except (SystemExit, GeneratorExit):
         raise
     except BaseException as exc:
-        if caused_by_interrupt(exc):  # also numba's SystemError with the KeyboardInterrupt in its chain
+        # also numba's SystemError with the KeyboardInterrupt in its chain, and whatever a library
+        # made of a signal the command received (Qiskit's TranspilerError during synthesis)
+        kb = interrupt_of(exc) or (received_signal() if argv is None else None)
+        if kb is not None:
             _close_progress_bars()
-            print("qtraj: interrupted", file=sys.stderr)
+            term = isinstance(kb, Terminated)
+            print("qtraj: terminated" if term else "qtraj: interrupted", file=sys.stderr)
+            status = EXIT_TERMINATED if term else EXIT_INTERRUPTED
             if argv is None:  # the command itself: end now, without waiting for simulator threads
-                sys.stdout.flush()
-                sys.stderr.flush()
-                os._exit(EXIT_INTERRUPTED)
-            return EXIT_INTERRUPTED
+                _quiet_exit(status)
+            return status
         if isinstance(exc, ValueError):  # bad usage (ArgumentTypeError, SizeLimitError, OutputPathError, ...)
             print(f"qtraj: error: {_one_line(exc)}", file=sys.stderr)
             return EXIT_USAGE

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .._limits import SizeLimitError, check_circuit_size, check_memory, fmt_count
 from .._validation import ArgumentTypeError, check_float, check_int
 from ..problems.base import Problem, Term
 from .constants import DEFAULT_MAX_VALUE_BITS
@@ -57,6 +58,16 @@ def _steps(scaled: np.ndarray, resolution: float, what: str) -> np.ndarray:
                          f"(more than 2**53 steps); give a coarser resolution")
     out: np.ndarray = scaled.astype(np.int64)
     return out
+
+
+#: ``strategy="auto"`` takes the table oracle for integer separable costs that would need more
+#: than ``max_value_bits`` when the index register has at most this many qubits
+AUTO_TABLE_QUBITS = 16
+
+
+class ValueBitsExceeded(SizeLimitError):
+    """A separable quantization that is exact only with more value qubits than ``max_value_bits``
+    (a ``ValueError``; ``strategy="auto"`` then takes the table oracle)."""
 
 
 class NoFeasibleState(ValueError):
@@ -237,8 +248,15 @@ def table_cost(layout: IndexLayout, costs: np.ndarray, resolution: float | None 
 
 
 def separable_cost(layout: ProductLayout, const: float, terms: list[Term],
-                   resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS) -> QuantizedCost:
+                   resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS, *,
+                   integers: str = "exact") -> QuantizedCost:
     """Quantize a separable cost ``const + sum_t terms[t]`` term by term.
+
+    ``resolution=None``: 1 for integer terms whose total spread fits ``max_value_bits``.
+    Wider integer terms, by ``integers``: ``"exact"`` (default) resolution 1 all the same
+    (more value bits: the circuit size guards refuse what cannot be built or simulated),
+    ``"coarse"`` the coarser resolution that keeps within ``max_value_bits`` (the minimum
+    may then share its step), ``"refuse"`` :class:`ValueBitsExceeded`.
 
     Each term is shifted by its minimum and rounded: ``q_t = round((t - min t) / resolution)``.
     Infeasible entries and unused digit codes get ``P_t = q_hi - sum_{s != t} min q_s``, so any
@@ -275,8 +293,18 @@ def separable_cost(layout: ProductLayout, const: float, terms: list[Term],
         integral = all(bool(np.all(np.round(t.table[np.isfinite(t.table)]) == t.table[np.isfinite(t.table)]))
                        for t in terms)
         total = sum(spreads)
-        if integral:  # integer terms: resolution 1 is exact, no rounding at all
+        if integral and total <= 2 ** (max_value_bits - 1) - 3:  # integer terms: resolution 1 is exact
             resolution = 1.0
+        elif integral and integers == "exact":  # exact, however many value bits (the circuit guards size it)
+            resolution = 1.0
+        elif integral and integers == "refuse":
+            need = twos_complement_bits(-int(total) - 1, int(total) + 1)
+            raise ValueBitsExceeded(
+                f"max_value_bits: the separable oracle's integer terms span {total:.6g}, exact only with {need} "
+                f"value qubits, over max_value_bits={max_value_bits}; use strategy='table' (it saturates above "
+                f"the range), a coarser resolution=..., or max_value_bits={need}")
+        elif integral:  # integer terms too wide for max_value_bits: a coarser resolution that keeps within it
+            resolution = _auto_resolution(total, max_value_bits)
         elif layout.num_states <= 2**22:
             # isolate the minimum: rounding T terms moves a total by < T/2 steps, so steps of
             # (c2 - c1) / (T + 1) keep the cheapest state strictly below every other
@@ -339,19 +367,52 @@ def problem_cost(problem: Problem, layout: IndexLayout | None = None, strategy: 
     if layout is None:
         layout = ProductLayout(problem.space)
     sep = problem.separable_terms() if isinstance(layout, ProductLayout) else None
-    if strategy == "auto":
+    auto = strategy == "auto"
+    if auto:
         strategy = "separable" if sep is not None else "table"
     if strategy == "separable":
         if sep is None:
             raise ValueError(f"strategy 'separable': problem {problem.name!r} has no separable structure on this layout")
         const, terms = sep
         assert isinstance(layout, ProductLayout)  # sep is None on any other layout
-        return separable_cost(layout, const, terms, resolution, max_value_bits)
+        # auto, on a register small enough for a table oracle: integer terms too wide for
+        # max_value_bits take the table oracle (it saturates above the range, the minimum stays
+        # exact) rather than a coarser rounding of every term
+        policy = "exact" if not auto else ("refuse" if layout.num_qubits <= AUTO_TABLE_QUBITS else "coarse")
+        try:
+            return separable_cost(layout, const, terms, resolution, max_value_bits, integers=policy)
+        except ValueBitsExceeded:
+            strategy = "table"
     if strategy != "table":
         raise ValueError(f"strategy: expected 'table', 'separable' or 'auto', got {strategy!r}")
+    check_memory(f"the cost table of {fmt_count(2**layout.num_qubits)} codes", 32.0 * 2.0**layout.num_qubits)
     states = layout.state_of_code(layout.valid_codes())
     costs = problem.cost(states)
     return table_cost(layout, costs, resolution, max_value_bits)
 
 
-__all__ = ["QuantizedCost", "QTerm", "NoFeasibleState", "table_cost", "separable_cost", "problem_cost", "twos_complement_bits", "PackedLayout"]
+def check_problem_circuit(problem: Problem, layout: IndexLayout | None = None, strategy: str = "auto",
+                          resolution: float | None = None, max_value_bits: int = 7, *, statevector: bool = False,
+                          limit: int | None = None, hint: str = "") -> None:
+    """Refuse (:class:`~qtraj._limits.CircuitTooLarge`), before any cost is tabulated, a threshold
+    oracle of ``problem`` that cannot be built (or, with ``statevector``, simulated): the
+    width is the layout's index qubits plus ``max_value_bits`` (the most the automatic
+    resolution uses; 2 when ``resolution`` is given, since the value range is then known
+    only from the costs). See :func:`qtraj._limits.check_circuit_size`."""
+    if layout is None:
+        layout = ProductLayout(problem.space)
+    separable = isinstance(layout, ProductLayout) and problem.supports("separable")
+    table = strategy == "table" or (strategy == "auto" and not separable)
+    vb = check_int("max_value_bits", max_value_bits, _MIN_VALUE_BITS) if resolution is None else 2
+    check_circuit_size(layout.num_qubits, vb, table=table, statevector=statevector, limit=limit, hint=hint)
+
+
+def check_quantized_circuit(cost: QuantizedCost, *, statevector: bool = False, limit: int | None = None,
+                            hint: str = "") -> None:
+    """:func:`check_problem_circuit` with the quantization's own width (before any gate is built)."""
+    check_circuit_size(cost.layout.num_qubits, cost.value_bits, table=cost.kind == "table", statevector=statevector,
+                       limit=limit, hint=hint)
+
+
+__all__ = ["QuantizedCost", "QTerm", "NoFeasibleState", "ValueBitsExceeded", "check_problem_circuit",
+           "check_quantized_circuit", "table_cost", "separable_cost", "problem_cost", "twos_complement_bits", "PackedLayout"]
