@@ -149,8 +149,8 @@ def test_threshold_int_is_one_rule():
 
 
 def test_families_without_a_circuit_refuse():
-    with pytest.raises(ValueError, match="arithmetic"):
-        get_problem("pwl-small", levels=3).reversible_cost()
+    with pytest.raises(ValueError, match="arithmetic|reversible"):
+        get_problem("paper-moon", levels=3).reversible_cost()
 
 
 def test_mps_order_is_a_cached_permutation_and_digits_are_checked():

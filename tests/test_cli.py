@@ -126,7 +126,7 @@ def test_method_auto_is_the_default_and_solves_the_presets_that_had_none(capsys)
     assert choose_method(small)[0] == "exhaustive"
     import qtraj
 
-    assert qtraj.solve(small).x == qtraj.solve(small, "exact").x
+    assert tuple(qtraj.solve(small).x) == tuple(qtraj.solve(small, "exact").x)
     # a flag the chosen method does not take: one line naming the choice
     assert main(["solve", "pwl-20", "--seed", "1"]) == 2
     err = capsys.readouterr().err

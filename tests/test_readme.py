@@ -43,7 +43,8 @@ EXCLUDED: dict[str, tuple[str, ...]] = {
     "qtraj resources paper-A": ("reduce", "--fast --levels 9", "about 36 s on the full grid"),
     "qtraj resources paper-A --json": ("reduce", "--fast --levels 9", "as above"),
     "qtraj resources paper-H --oracle arithmetic --factories 8 --cycle-time 2e-6": (
-        "reduce", "--levels 6", "paper-H's best two states need its exact search (minutes)"),
+        "reduce", "--levels 6 --max-circuit-toffolis 0", "paper-H's best two states need its exact search (minutes); "
+        "the cost model only (building the circuit takes a minute more)"),
     "qtraj solve paper-D --cluster local:8 --json": ("parse", "starts 8 Dask worker processes (the 'cluster' "
                                                      "extra); tests/test_cluster.py runs clusters"),
     "qtraj solve paper-H --cluster tcp://10.0.0.1:8786": ("parse", "needs a running Dask scheduler"),

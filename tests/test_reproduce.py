@@ -189,7 +189,7 @@ def test_branch_and_bound_is_a_solve_method():
     p = get_problem("paper-G", levels=21)
     bb = solve(p, "branch-and-bound", progress=False)
     ex = solve(p, "exhaustive", progress=False)
-    assert bb.x == ex.x and bb.fun == pytest.approx(ex.fun, rel=1e-12)
+    assert tuple(bb.x) == tuple(ex.x) and bb.fun == pytest.approx(ex.fun, rel=1e-12)
     with pytest.raises(TypeError, match="IsoperimetricLagrange"):
         solve("paper-A", "branch-and-bound")
 

@@ -46,7 +46,6 @@ def refinement_windows(problem: Problem, radius: Any, step: Any, refine_budget: 
     s = check_floats("step", step, D) if step is not None else (d.step if d.step is not None else ds)
     rad, stp = np.broadcast_to(np.asarray(r, dtype=float), (D,)), np.broadcast_to(np.asarray(s, dtype=float), (D,))
     # the refined grid's size before any work (at most 2 radius / step + 1 levels a variable, cut to the box)
-    n_refined = 1
     for k, v in enumerate(problem.space.values):
         span = min(2.0 * float(rad[k]), float(np.max(v) - np.min(v)))
         levels = span / float(stp[k]) + 1.0
@@ -54,8 +53,7 @@ def refinement_windows(problem: Problem, radius: Any, step: Any, refine_budget: 
             raise SizeLimitError(f"step: the refined grid would have about {levels:.3g} levels for variable "
                                  f"{problem.space.names[k]!r} (radius {float(rad[k]):g}, step {float(stp[k]):g}); "
                                  f"at most {MAX_LEVELS:,} per variable")
-        n_refined *= int(levels)
-    if radius is None and step is None and d.radius is None and n_refined > max(refine_budget, 2):
+    if radius is None and step is None and d.radius is None and 2**D > max(refine_budget, 2):
         raise SizeLimitError(f"refine_budget: the smallest refined grid, 2 levels for each of the {D} variables, "
                              f"holds {fmt_count(2**D)} states, over the budget of {fmt_count(refine_budget)}; give "
                              "radius and step (a radius below the step keeps a variable's value) or use method "

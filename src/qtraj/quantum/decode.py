@@ -311,7 +311,8 @@ def decode_counts(counts: Any, layout: Mapping[str, Any] | str | Path, *, proble
     n_index = len(index_qubits)
     if index_qubits != list(range(n_index)):
         raise ValueError("layout: the index qubits are not the file's first qubits")
-    n_total = int(rec.get("num_qubits", n_index)) if rec.get("part") != "search" else n_index
+    n_total = rec.get("num_qubits")  # null or absent: the index qubits alone (check_layout allows both)
+    n_total = int(n_total) if n_total is not None and rec.get("part") != "search" else n_index
     if q_y is None:
         q_y = rec.get("threshold_integer")
     elif rec.get("threshold_integer") is not None and int(q_y) != rec["threshold_integer"]:

@@ -78,8 +78,8 @@ class ProductLayout(IndexLayout):
     def __init__(self, space: SearchSpace):
         if not space.small:
             nq = sum(bits_for(L) for L in space.levels)
-            raise SizeLimitError(f"space: N = {fmt_count(space.size)} states need {nq:,} index qubits, too many "
-                                 "for a circuit layout (at most 2^63 states); use a method that searches a subset "
+            raise SizeLimitError(f"space: too large for a circuit layout: N = {fmt_count(space.size)} states need "
+                                 f"{nq:,} index qubits (at most 2^63 states); use a method that searches a subset "
                                  "(quantum-random, random) or fewer levels")
         regs = []
         off = 0

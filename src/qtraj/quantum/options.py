@@ -13,6 +13,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from .constants import DEFAULT_LAMBDA, DEFAULT_MAX_VALUE_BITS
+
 __all__ = ["QuantumOptions", "ORACLES", "AER_METHOD_CHOICES"]
 
 #: oracle compilations: ``table`` (any cost, gates grow with N), ``separable`` (sums of terms
@@ -40,10 +42,10 @@ class QuantumOptions:
     """
 
     backend: Any = "auto"
-    lam: float = 1.34
+    lam: float = DEFAULT_LAMBDA
     oracle: str = "auto"
     resolution: float | None = None
-    max_value_bits: int = 7
+    max_value_bits: int = DEFAULT_MAX_VALUE_BITS
     max_memory_bytes: int | None = None
     noise_model: Any = None
     pass_manager: Any = None
