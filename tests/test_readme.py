@@ -49,9 +49,6 @@ EXCLUDED: dict[str, tuple[str, ...]] = {
                                                      "extra); tests/test_cluster.py runs clusters"),
     "qtraj solve paper-H --cluster tcp://10.0.0.1:8786": ("parse", "needs a running Dask scheduler"),
     "qtraj solve pwl-50 --method dp --polish --json": ("run", "polish: 1-3 s"),
-    "qtraj solve paper-A --levels 4 --nodes 2 --method durr-hoyer --oracle arithmetic --backend branches --seed 1": (
-        "parse", "builds and simulates a 233-qubit, 1.28-million-gate iterate: 1-3 minutes; tests/test_branches.py "
-        "runs the branch simulator and examples/05_arithmetic_oracle.ipynb this command's API on a small instance"),
 }
 
 

@@ -392,7 +392,7 @@ def problem_cost(problem: Problem, layout: IndexLayout | None = None, strategy: 
 
 
 def check_problem_circuit(problem: Problem, layout: IndexLayout | None = None, strategy: str = "auto",
-                          resolution: float | None = None, max_value_bits: int = 7, *, statevector: bool = False,
+                          resolution: float | None = None, max_value_bits: int = DEFAULT_MAX_VALUE_BITS, *, statevector: bool = False,
                           limit: int | None = None, hint: str = "") -> None:
     """Refuse (:class:`~qtraj._limits.CircuitTooLarge`), before any cost is tabulated, a threshold
     oracle of ``problem`` that cannot be built (or, with ``statevector``, simulated): the
