@@ -672,8 +672,9 @@ def _scan(name: str, label: str, small: Sequence[int], est: Any, cfg: Config, to
     rate = float(est.classical["states_per_s"])
     L0 = int(round(p.space.size ** (1.0 / D)))
     ar = est.oracles["arithmetic"]
-    aref = None if not ar.available else {"word_bits": ar.details["word_bits"], "fraction_bits": ar.details["fraction_bits"],
-                                          "levels": L0}
+    # no scan without the family's cost model (a circuit counted at this size only has no word_bits of the model)
+    aref = None if not (ar.available and "word_bits" in ar.details) else {
+        "word_bits": ar.details["word_bits"], "fraction_bits": ar.details["fraction_bits"], "levels": L0}
     meas_s, meas_N, meas_w = [], [], []
     for L in small:
         q = get_problem(name, levels=L)
@@ -724,6 +725,11 @@ def _crossovers(name: str, est: Any, quick: bool = False) -> list[Crossover]:
             continue
         aref = None
         if fam == "arithmetic":
+            if "word_bits" not in o.details:  # counted from its circuit at this size, no cost model to scan in N
+                out.append(Crossover(preset=name, family=fam, key="spent", N=None, levels=None, quantum_s=None,
+                                     classical_s=None, reason="no arithmetic cost model to scan in N (the circuit "
+                                     "is counted at this size only)"))
+                continue
             aref = {"word_bits": o.details["word_bits"], "fraction_bits": o.details["fraction_bits"], "levels": L0}
         for key in (("spent", "to_find") if fam == "arithmetic" and not quick else ("spent",)):
             c = crossover(_factory(name), fam, reference=p, calls_ref=est.calls, classical_rate=rate, arith_ref=aref,
