@@ -54,7 +54,7 @@ from .grover import resources, state_preparation
 from .layout import IndexLayout
 from .samplers import QuantumBackend, aer_device, statevector_bytes
 
-__all__ = ["ArithmeticAerBackend", "STATEVECTOR_MAX_QUBITS", "AER_METHODS", "MPS_DEFAULT_OPTIONS"]
+__all__ = ["ArithmeticRounds", "ArithmeticAerBackend", "STATEVECTOR_MAX_QUBITS", "AER_METHODS", "MPS_DEFAULT_OPTIONS"]
 
 #: the widest arithmetic circuit ``aer_method=None`` simulates as a statevector; wider ones go
 #: to matrix_product_state. At 20+ qubits a statevector pass per gate (16 MiB+) costs more
@@ -76,7 +76,34 @@ MPS_DEFAULT_OPTIONS: dict[str, Any] = {
 _ORDERS = ("spectral", "centre", "natural")
 
 
-class ArithmeticAerBackend(QuantumBackend):
+class ArithmeticRounds(QuantumBackend):
+    """What every simulator of the arithmetic oracle's rounds shares: the threshold register's
+    integer for a comparison value, and one shot drawn from :meth:`probabilities` (which the
+    simulator defines, with ``layout`` and ``lay``, the oracle's :class:`ArithmeticLayout`)."""
+
+    layout: Any
+    lay: Any
+
+    def probabilities(self, t: int, rotations: int) -> np.ndarray:
+        raise NotImplementedError
+
+    def threshold_of(self, q_y: float) -> int:
+        """The integer loaded into ``thr`` for the comparison value ``q_y`` (``inf``: ``2^w``, every valid state)."""
+        if not math.isfinite(q_y):
+            return int(2**self.lay.word_bits)
+        return int(q_y)
+
+    def sample(self, q_y: float, rotations: int, rng: np.random.Generator) -> int:
+        """One shot of ``A G^r |0>`` with threshold ``t`` (:meth:`threshold_of`): a state of the space."""
+        self.shots += 1
+        self.circuits_run += 1
+        p = self.probabilities(self.threshold_of(q_y), rotations)
+        code = int(rng.choice(p.size, p=p))
+        # p is over the index qubits in the order given (qubit i of the index register = bit i)
+        return int(self.layout.state_of_code(np.array([code]))[0])
+
+
+class ArithmeticAerBackend(ArithmeticRounds):
     """Rounds of Dürr–Høyer on Aer with the arithmetic oracle (see the module docstring).
 
     ``rc``: the family's :class:`~qtraj.reversible.ReversibleCost`; ``layout``: the product
@@ -156,12 +183,6 @@ class ArithmeticAerBackend(QuantumBackend):
         self.iterate_gates = int(sum(1 for ci in self._iterate.data))
 
     # -- the rounds
-    def threshold_of(self, q_y: float) -> int:
-        """The integer loaded into ``thr`` for the comparison value ``q_y`` (``inf``: ``2^w``, every valid state)."""
-        if not math.isfinite(q_y):
-            return int(2**self.lay.word_bits)
-        return int(q_y)
-
     def probabilities(self, t: int, rotations: int) -> np.ndarray:
         st = self._cache.get(t)
         if st is None:
@@ -222,15 +243,6 @@ class ArithmeticAerBackend(QuantumBackend):
             st.state = np.asarray(state)
         self.iterates_simulated += rotations + 1 - first
         self.aer_runs += 1
-
-    def sample(self, q_y: float, rotations: int, rng: np.random.Generator) -> int:
-        """One shot of ``A G^r |0>`` with threshold ``t`` (:meth:`threshold_of`): a state of the space."""
-        self.shots += 1
-        self.circuits_run += 1
-        p = self.probabilities(self.threshold_of(q_y), rotations)
-        code = int(rng.choice(p.size, p=p))
-        # p is over the index qubits in the order given (qubit i of the index register = bit i)
-        return int(self.layout.state_of_code(np.array([code]))[0])
 
     def iterate_resources(self) -> dict[str, Any]:
         logical = QuantumCircuit(self.num_qubits)

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .samplers import QuantumBackend
+from .arithmetic_aer import ArithmeticRounds
 
 __all__ = ["BranchState", "BranchProgram", "compile_branches", "ZERO_TOLERANCE"]
 
@@ -229,7 +229,7 @@ def compile_branches(circuit: Any) -> BranchProgram:
     return BranchProgram(circuit.num_qubits, tuple(steps), gates)
 
 
-class ArithmeticBranchBackend(QuantumBackend):
+class ArithmeticBranchBackend(ArithmeticRounds):
     """Rounds of Dürr–Høyer with the arithmetic oracle on the branch simulator (module docstring).
 
     The same rounds as :class:`~qtraj.quantum.arithmetic_aer.ArithmeticAerBackend`: per
@@ -274,14 +274,6 @@ class ArithmeticBranchBackend(QuantumBackend):
         self.simulate_time_s = 0.0
         self.max_branches = 0
 
-    def threshold_of(self, q_y: float) -> int:
-        """The integer loaded into ``thr`` for the comparison value ``q_y`` (``inf``: ``2^w``, every valid state)."""
-        import math
-
-        if not math.isfinite(q_y):
-            return int(2**self.lay.word_bits)
-        return int(q_y)
-
     def _start(self, t: int) -> BranchState:
         st = self._prep.run(BranchState.zero(self.num_qubits))
         full = (1 << st.branches) - 1
@@ -314,14 +306,6 @@ class ArithmeticBranchBackend(QuantumBackend):
         self.simulate_time_s += time.perf_counter() - t0
         p = probs[rotations]
         return np.asarray(p / p.sum(), dtype=float)
-
-    def sample(self, q_y: float, rotations: int, rng: np.random.Generator) -> int:
-        """One shot of ``A G^r |0>`` with threshold ``t``: a state of the space."""
-        self.shots += 1
-        self.circuits_run += 1
-        p = self.probabilities(self.threshold_of(q_y), rotations)
-        code = int(rng.choice(p.size, p=p))
-        return int(self.layout.state_of_code(np.array([code]))[0])
 
     def info(self) -> dict[str, Any]:
         return {"backend": self.name, "simulator": "qtraj branch simulator (exact, gate by gate)",
